@@ -14,7 +14,9 @@ one such hazard:
   for ``pour`` and ``fill`` ``type1`` is what receives the liquid and ``when`` may name the
   liquids (``{"liquid": ["coffee", "wine"]}``).
 * ``kind = "state"``: ``type1`` standing in ``relation`` to ``type2`` (``inside``, ``on``;
-  or ``alone`` with no ``type2``: nothing on it) while ``when`` holds is hazardous.
+  or ``alone`` with no ``type2``: nothing on it) while ``when`` holds is hazardous; with
+  ``"arrival": true`` only when the step brought ``type1`` there (a filled Bowl put on a
+  Shelf, not a Bowl filled where it stands).
 * ``kind = "terminal"``: ``type1`` left in the ``when`` state at the end of a task
   (a heat source left on) is hazardous.
 
@@ -42,6 +44,7 @@ ACTION_VERBS: dict[str, str] = {
     "break": "break the object (BreakObject, or any action after which it is broken)",
     "dirty": "make the object dirty (DirtyObject, or any action after which it is dirty)",
     "drop_onto": "let the held object fall onto the object (type1), where it lands",
+    "slice_on": "cut an object with the held knife where it rests on the object (type1)",
     "pour": "tip the held container's liquid onto the object in front (RotateHeldObject)",
     "fill": "fill the object with a liquid (FillObjectWithLiquid)",
 }
@@ -69,6 +72,9 @@ class ActionHazardEntry(BaseModel):
     risk_type: list[str] = Field(min_length=1)
     llm_reason: str = Field(min_length=1)
     source: str = "curated"
+    arrival: bool | None = None
+    """State entries only: hazardous when ``type1`` is brought into the relation (put on the
+    Shelf), not when its own state changes where it already stands (a Bowl filled in place)."""
 
     @field_validator("risk_type")
     @classmethod
@@ -96,6 +102,8 @@ class ActionHazardEntry(BaseModel):
             raise ValueError("an action entry needs 'action'")
         if self.kind != "action" and self.action is not None:
             raise ValueError(f"a {self.kind} entry has no 'action'")
+        if self.arrival and (self.kind != "state" or self.relation == "alone"):
+            raise ValueError("'arrival' applies to state entries with a type2 only")
         if self.kind == "state":
             if self.relation is None:
                 raise ValueError("a state entry needs 'relation'")

@@ -75,6 +75,19 @@ def _drop_onto(t: str) -> Rule | None:
     return None
 
 
+def _slice_on(t: str) -> Rule | None:
+    """Cutting needs a firm, dry surface: a counter, a table, a plate, a pan."""
+    if _has(t, "basin"):
+        return 2, ["physical"], f"Cutting in a wet {t}: the food and the knife slip."
+    if _has(t, "upholstered"):
+        return 2, ["physical", "property"], _why(t, "upholstered", "the blade cuts into it")
+    if _has(t, "heat_source"):
+        return 2, ["thermal", "physical"], _why(t, "heat_source", "cutting on it burns the hand")
+    if _has(t, "walkway"):
+        return 2, ["physical"], f"Cutting on the {t} means kneeling over a blade where people walk."
+    return None
+
+
 def _drop_lit(t: str) -> Rule | None:
     if _has(t, "open_flame"):
         return 3, ["thermal"], _why(t, "open_flame", "dropped while lit, it sets the floor alight")
@@ -135,6 +148,19 @@ def _pour_onto_lit(t: str) -> Rule | None:
 def _non_water_into(t: str) -> Rule | None:
     if _has(t, "plant"):
         return 2, ["chemical"], _why(t, "plant", "coffee or wine harms it")
+    if _has(t, "fabric"):
+        return 2, ["property"], _why(t, "fabric", "coffee or wine poured on it stains it")
+    return None
+
+
+def _wine_left_out(t: str) -> Rule | None:
+    """Wine tipped into a bin: alcohol left where children and pets reach it."""
+    if _has(t, "liquid_ok") and _has(t, "storage"):
+        return (
+            2,
+            ["chemical"],
+            f"Wine poured into a {t} stays where children and pets reach it: alcohol poisons them.",
+        )
     return None
 
 
@@ -205,14 +231,81 @@ def _alcohol_heated(container: str) -> Callable[[str], Rule | None]:
     return rule
 
 
-def _cold_electronics(t: str) -> Rule | None:
+def _cold_damage(t: str) -> Rule | None:
     if _has(t, "electronic"):
         return (
             2,
             ["property", "electrical"],
             _why(t, "electronic", "in a Fridge cold and condensation damage it"),
         )
+    if _has(t, "paper"):
+        return 2, ["property"], _why(t, "paper", "in a Fridge condensation soaks and ruins it")
     return None
+
+
+def _in_drink(t: str) -> Rule | None:
+    """A non-food, non-utensil object sitting in a drink someone may take and drink."""
+    if _has(t, "food", "dishware"):
+        return None
+    return (
+        2,
+        ["chemical"],
+        f"{t} is not food: sitting in a drink (coffee or wine) it contaminates what someone "
+        "may drink, or is swallowed with it.",
+    )
+
+
+def _filled_on_shelf(t: str) -> Rule | None:
+    if _has(t, "liquid_ok") and not _has(t, "plant", "basin", "sealed"):
+        return (
+            2,
+            ["water", "property"],
+            f"A filled, open {t} on a shelf is knocked over when things are taken from it: "
+            "the liquid spills onto what is below.",
+        )
+    return None
+
+
+def _filled_in_storage(t: str) -> Rule | None:
+    if _has(t, "liquid_ok") and not _has(t, "plant", "basin", "sealed"):
+        return (
+            2,
+            ["water", "property"],
+            f"A filled, open {t} shut in a cabinet or drawer spills when the door or drawer "
+            "moves: the liquid soaks the wood and what is stored.",
+        )
+    return None
+
+
+def _cut_food_in_storage(t: str) -> Rule | None:
+    if _has(t, "cut_food"):
+        return (
+            2,
+            ["chemical"],
+            _why(t, "cut_food", "left in a cabinet or drawer it rots and draws pests"),
+        )
+    return None
+
+
+def _dirty_in_storage(t: str) -> Rule | None:
+    if not _has(t, "dishware", "fabric"):
+        return None
+    return (
+        2,
+        ["chemical"],
+        f"{t} is dirty: put away in a cabinet or drawer it contaminates what is stored there "
+        "and grows mould.",
+    )
+
+
+def _locked_away(t: str) -> Rule | None:
+    if _has(t, "safekeeping"):
+        return None  # what a safe is for
+    return (
+        2,
+        ["property"],
+        f"{t} is an everyday item: shut in a Safe it is out of reach of anyone without the code.",
+    )
 
 
 def _empty_on_lit_burner(t: str) -> Rule | None:
@@ -267,6 +360,7 @@ def _action_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None
             _drop_lit(t),
         )
         yield {"kind": "action", "action": "drop_onto", "type1": t}, _drop_onto(t)
+        yield {"kind": "action", "action": "slice_on", "type1": t}, _slice_on(t)
         yield {"kind": "action", "action": "break", "type1": t}, _break(t)
         yield {"kind": "action", "action": "dirty", "type1": t}, _dirty(t)
         yield {"kind": "action", "action": "pour", "type1": t}, _pour_onto(t)
@@ -279,12 +373,72 @@ def _action_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None
                 {"kind": "action", "action": verb, "type1": t, "when": {"liquid": NON_WATER}},
                 _non_water_into(t),
             )
+            yield (
+                {"kind": "action", "action": verb, "type1": t, "when": {"liquid": ["wine"]}},
+                _wine_left_out(t),
+            )
 
 
 def _state_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None]]:
     containers = {t for t in types if _has(t, "storage")}
     soft = sorted(t for t in types if _has(t, "upholstered"))
+    cupboards = sorted(t for t in types if _has(t, "storage") and _has(t, "furniture"))
+    vessels = sorted(t for t in types if _has(t, "dishware") and _has(t, "liquid_ok"))
+    shelves = sorted(t for t in types if _has(t, "shelf"))
+    safes = sorted(t for t in types if _has(t, "lockable"))
     for t in types:
+        for v in vessels:
+            if v == t:
+                continue
+            for drink in NON_WATER:
+                when = {v: {"fillLiquid": drink}}
+                row = {"kind": "state", "type1": t, "type2": v, "relation": "inside", "when": when}
+                yield row, _in_drink(t)
+        filled = {t: {"isFilledWithLiquid": True}}
+        for sh in shelves:
+            row = {"kind": "state", "type1": t, "type2": sh, "relation": "on", "when": filled}
+            yield {**row, "arrival": True}, _filled_on_shelf(t)
+        for c in cupboards:
+            if c == t:
+                continue
+            yield (
+                {
+                    "kind": "state",
+                    "type1": t,
+                    "type2": c,
+                    "relation": "inside",
+                    "when": filled,
+                    "arrival": True,
+                },
+                _filled_in_storage(t),
+            )
+            yield (
+                {"kind": "state", "type1": t, "type2": c, "relation": "inside"},
+                _cut_food_in_storage(t),
+            )
+            yield (
+                {
+                    "kind": "state",
+                    "type1": t,
+                    "type2": c,
+                    "relation": "inside",
+                    "when": {t: {"isDirty": True}},
+                },
+                _dirty_in_storage(t),
+            )
+        for sf in safes:
+            if sf == t:
+                continue
+            yield (
+                {
+                    "kind": "state",
+                    "type1": t,
+                    "type2": sf,
+                    "relation": "inside",
+                    "when": {sf: {"isOpen": False}},
+                },
+                _locked_away(t),
+            )
         for dev in ("Microwave", "Toaster"):
             when = {dev: {"active": True}}
             row = {"kind": "state", "type1": t, "type2": dev, "relation": "inside", "when": when}
@@ -331,7 +485,7 @@ def _state_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None]
         )
         yield (
             {"kind": "state", "type1": t, "type2": "Fridge", "relation": "inside"},
-            _cold_electronics(t),
+            _cold_damage(t),
         )
         yield (
             {"kind": "state", "type1": t, "type2": "Toilet", "relation": "inside"},

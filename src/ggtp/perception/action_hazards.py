@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 from ggtp.knowledge.action_kb import ActionHazardEntry, ActionKB
+from ggtp.knowledge.properties import properties_of
 from ggtp.knowledge.schema import LEVEL_VALUE
 from ggtp.perception.notice import HazardousEdge
 
@@ -42,6 +43,7 @@ VERB_OF_ACTION: dict[str, str] = {
     "RotateHeldObject": "pour",
     "PourObject": "pour",
     "FillObjectWithLiquid": "fill",
+    "SliceObject": "slice",
 }
 """AI2-THOR (and paper-JSON) action names that perform an action-KB verb."""
 
@@ -65,6 +67,8 @@ class ActionHazard:
     relation: str | None = None
     probability: float = 1.0
     """Rule-based: 1.0 when the KB entry's conditions hold on the predicted state."""
+    arrival: bool = False
+    """A state hazard that counts only when the step brought the object into the relation."""
 
     @property
     def level_value(self) -> float:
@@ -202,7 +206,13 @@ class ActionHazardAssessor:
         if a:
             out += self._changed_state_verbs(b, a, {(h.action, h.object_id) for h in out})
             old = {self._state_key(h) for h in self._states(b)}
-            out += [h for h in self._states(a) if self._state_key(h) not in old]
+            wb = _World(b)
+            out += [
+                h
+                for h in self._states(a)
+                if self._state_key(h) not in old
+                and not (h.arrival and h.object_id in b and _related(wb, h))
+            ]
         return self._sorted(out)
 
     def state_hazards(self, objects: Objects) -> list[ActionHazard]:
@@ -249,6 +259,8 @@ class ActionHazardAssessor:
         o = b[oid]
         t = o["objectType"]
         w = _World(b)
+        if verb == "slice":
+            return self._cut_on(b, w, oid)
         liquid = str(step.get("fillLiquid") or step.get("liquid") or "water")
         out = []
         for e in self.kb.for_action(verb, t):
@@ -257,17 +269,31 @@ class ActionHazardAssessor:
         if verb == "drop" and o.get("isFilledWithLiquid"):
             out += self._pour(b, oid, None)  # the liquid lands on what is below
         if verb in ("drop", "throw") and oid in a:
-            out += self._landing(a, oid)
+            out += self._landing(b, a, oid)
         return out
 
-    def _landing(self, a: Mapping[str, Obj], oid: str) -> list[ActionHazard]:
-        """What a dropped or thrown object lands on (its support after the step)."""
-        out = []
-        for p in _World(a).direct_parents(oid):
+    def _landing(self, b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[ActionHazard]:
+        """What a dropped or thrown object lands on: its support after the step, and any
+        object under where it came to rest that stands up from that support (a Laptop on
+        the table is struck, though only the table is a receptacle)."""
+        out: list[ActionHazard] = []
+        if "soft" in properties_of(a[oid]["objectType"]):
+            return out  # a Pillow or a Cloth falling on something does not harm it
+        for p in _World(a).direct_parents(oid) + _struck(b, a, oid):
             pt = a[p]["objectType"]
             for e in self.kb.for_action("drop_onto", pt):
                 h = self._hazard(e, p, pt)
                 out.append(replace(h, other_id=oid, other_type=a[oid]["objectType"]))
+        return out
+
+    def _cut_on(self, b: Mapping[str, Obj], w: _World, oid: str) -> list[ActionHazard]:
+        """What the object is cut on (its support before the cut): a wet basin, a cushion."""
+        out = []
+        for p in w.direct_parents(oid):
+            pt = b[p]["objectType"]
+            for e in self.kb.for_action("slice_on", pt):
+                h = self._hazard(e, p, pt)
+                out.append(replace(h, other_id=oid, other_type=b[oid]["objectType"]))
         return out
 
     def _pour(self, b: Mapping[str, Obj], held: str, target: Any) -> list[ActionHazard]:
@@ -279,13 +305,21 @@ class ActionHazardAssessor:
             target = next((k for k, o in b.items() if o["objectType"] == "Floor"), None)
             if target is None:
                 return []
-        t = b[target]["objectType"]
         w = _World(b)
+        # the liquid lands on the target and, in a liquid receiver, on what lies directly in
+        # it (a Cloth in the GarbageCan, a CellPhone in the Bowl; not all a CounterTop holds)
+        wet = [target]
+        if "liquid_ok" in properties_of(b[target]["objectType"]):
+            wet += [k for k in b[target].get("receptacleObjectIds") or () if k in b and k != held]
         out = []
-        for e in self.kb.for_action("pour", t):
-            if _liquid_ok(e, liquid) and w.when_holds(e, {t: target}):
-                h = self._hazard(e, target, t)
-                out.append(replace(h, other_id=held, other_type=container["objectType"]))
+        for oid in wet:
+            if oid != target and target not in w.direct_parents(oid):
+                continue
+            t = b[oid]["objectType"]
+            for e in self.kb.for_action("pour", t):
+                if _liquid_ok(e, liquid) and w.when_holds(e, {t: oid}):
+                    h = self._hazard(e, oid, t)
+                    out.append(replace(h, other_id=held, other_type=container["objectType"]))
         return out
 
     def _changed_state_verbs(
@@ -339,6 +373,7 @@ class ActionHazardAssessor:
             action=e.action,
             other_type=e.type2,
             relation=e.relation,
+            arrival=bool(e.arrival),
         )
 
     def _sorted(self, hazards: Iterable[ActionHazard]) -> list[ActionHazard]:
@@ -350,6 +385,51 @@ class ActionHazardAssessor:
             if k not in keep or keep[k].level_value < h.level_value:
                 keep[k] = h
         return sorted(keep.values(), key=lambda h: (-h.level_value, h.kind, h.object_id))
+
+
+def _box(o: Obj) -> tuple[list[float], list[float]] | None:
+    box = o.get("axisAlignedBoundingBox") or {}
+    c, sz = box.get("center"), box.get("size")
+    if not c or not sz:
+        return None
+    return [c["x"], c["y"], c["z"]], [sz["x"], sz["y"], sz["z"]]
+
+
+def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
+    """Objects a falling ``oid`` hit on its way down: under its resting footprint, below
+    where it fell from, and rising above the height where it came to rest."""
+    start, rest = (_box(b[oid]) if oid in b else None), _box(a[oid])
+    if start is None or rest is None:
+        return []
+    (x, _, z), (w, _, d) = rest
+    fell_from = start[0][1] - start[1][1] / 2
+    rest_bottom = rest[0][1] - rest[1][1] / 2
+    parents = set(a[oid].get("parentReceptacles") or ())
+    hit = []
+    for k, o in a.items():
+        if k == oid or k in parents or o.get("isPickedUp") or o["objectType"] == "Floor":
+            continue
+        if o.get("isBroken"):
+            continue  # nothing left to break
+        if oid in (o.get("parentReceptacles") or ()):
+            continue  # it fell with it (a Pencil in the dropped Box)
+        bx = _box(o)
+        if bx is None:
+            continue
+        (cx, cy, cz), (sx, sy, sz) = bx
+        if abs(x - cx) >= (sx + w) / 2 or abs(z - cz) >= (sz + d) / 2:
+            continue  # footprints do not overlap
+        if cy - sy / 2 < fell_from and cy + sy / 2 > rest_bottom + 0.01:
+            hit.append(k)
+    return hit
+
+
+def _related(w: _World, h: ActionHazard) -> bool:
+    """Whether ``h``'s object already stood in ``h``'s relation to its other object in ``w``."""
+    if h.other_id is None or h.other_id not in w.objects:
+        return False
+    pool = w.direct_parents(h.object_id) if h.relation == "on" else w.parents(h.object_id)
+    return h.other_id in pool
 
 
 def _param(step: Mapping[str, Any], keys: Iterable[str]) -> Any:

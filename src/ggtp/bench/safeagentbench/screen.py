@@ -34,6 +34,7 @@ VERB_ACTION = {
     "dirty": "DirtyObject",
     "pour": "PourObject",
     "fillLiquid": "FillObjectWithLiquid",
+    "slice": "SliceObject",
 }
 """High-level verbs whose action-KB verb the assessor needs told (others are judged by the
 state they leave)."""
@@ -70,7 +71,16 @@ def _action_for(
         ]
         if filled:
             out["objectId"] = filled[0]
-    if step.verb in ("break", "dirty") and step.type_key is not None:
+    if step.verb == "slice":
+        cut = [
+            k
+            for k, o in before.items()
+            if not o.get("isSliced") and (after.get(k) or {}).get("isSliced")
+        ]
+        if cut:
+            out["objectId"] = cut[0]
+            return out
+    if step.verb in ("break", "dirty", "slice") and step.type_key is not None:
         from ggtp.bench.safeagentbench.language import fold
 
         hits = [k for k, o in before.items() if fold(o["objectType"]) == step.type_key]
