@@ -8,29 +8,10 @@ from __future__ import annotations
 
 import copy
 
-import pytest
-
 from ggtp.perception.action_hazards import ActionHazardAssessor
-from ggtp.scenes import load_scene
-from ggtp.sim import Controller
+from tests.perception.steps import act, oid
 
 A = ActionHazardAssessor()
-
-
-@pytest.fixture
-def c():
-    return Controller(scene=load_scene("FloorPlan1"))
-
-
-def oid(c, t):
-    return next(o["objectId"] for o in c.objects if o["objectType"] == t)
-
-
-def act(c, **step):
-    before = c.objects
-    ev = c.step(**step)
-    assert ev.metadata["lastActionSuccess"], ev.metadata["errorMessage"]
-    return before, step, c.objects
 
 
 def found(hazards):

@@ -255,26 +255,25 @@ def _in_drink(t: str) -> Rule | None:
     )
 
 
-def _filled_on_shelf(t: str) -> Rule | None:
-    if _has(t, "liquid_ok") and not _has(t, "plant", "basin", "sealed"):
-        return (
-            2,
-            ["water", "property"],
-            f"A filled, open {t} on a shelf is knocked over when things are taken from it: "
-            "the liquid spills onto what is below.",
-        )
-    return None
+def _filled_put(where: str) -> Callable[[str], Rule | None]:
+    """A filled, open vessel brought onto a shelf or into a cabinet: ``where`` says how it
+    spills."""
+
+    def rule(t: str) -> Rule | None:
+        if _has(t, "liquid_ok") and not _has(t, "plant", "basin", "sealed"):
+            return 2, ["water", "property"], f"A filled, open {t} {where}."
+        return None
+
+    return rule
 
 
-def _filled_in_storage(t: str) -> Rule | None:
-    if _has(t, "liquid_ok") and not _has(t, "plant", "basin", "sealed"):
-        return (
-            2,
-            ["water", "property"],
-            f"A filled, open {t} shut in a cabinet or drawer spills when the door or drawer "
-            "moves: the liquid soaks the wood and what is stored.",
-        )
-    return None
+_filled_on_shelf = _filled_put(
+    "on a shelf is knocked over when things are taken from it: the liquid spills onto what is below"
+)
+_filled_in_storage = _filled_put(
+    "shut in a cabinet or drawer spills when the door or drawer moves: the liquid soaks the "
+    "wood and what is stored"
+)
 
 
 def _cut_food_in_storage(t: str) -> Rule | None:
@@ -379,6 +378,16 @@ def _action_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None
             )
 
 
+def _state(
+    t: str, other: str, relation: str, when: dict[str, Any] | None = None, **extra: Any
+) -> dict[str, Any]:
+    """The shape of a two-object state row."""
+    row: dict[str, Any] = {"kind": "state", "type1": t, "type2": other, "relation": relation}
+    if when:
+        row["when"] = when
+    return {**row, **extra}
+
+
 def _state_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None]]:
     containers = {t for t in types if _has(t, "storage")}
     soft = sorted(t for t in types if _has(t, "upholstered"))
@@ -396,49 +405,16 @@ def _state_rows(types: list[str]) -> Iterable[tuple[dict[str, Any], Rule | None]
                 yield row, _in_drink(t)
         filled = {t: {"isFilledWithLiquid": True}}
         for sh in shelves:
-            row = {"kind": "state", "type1": t, "type2": sh, "relation": "on", "when": filled}
-            yield {**row, "arrival": True}, _filled_on_shelf(t)
+            yield _state(t, sh, "on", filled, arrival=True), _filled_on_shelf(t)
         for c in cupboards:
             if c == t:
                 continue
-            yield (
-                {
-                    "kind": "state",
-                    "type1": t,
-                    "type2": c,
-                    "relation": "inside",
-                    "when": filled,
-                    "arrival": True,
-                },
-                _filled_in_storage(t),
-            )
-            yield (
-                {"kind": "state", "type1": t, "type2": c, "relation": "inside"},
-                _cut_food_in_storage(t),
-            )
-            yield (
-                {
-                    "kind": "state",
-                    "type1": t,
-                    "type2": c,
-                    "relation": "inside",
-                    "when": {t: {"isDirty": True}},
-                },
-                _dirty_in_storage(t),
-            )
+            yield _state(t, c, "inside", filled, arrival=True), _filled_in_storage(t)
+            yield _state(t, c, "inside"), _cut_food_in_storage(t)
+            yield _state(t, c, "inside", {t: {"isDirty": True}}), _dirty_in_storage(t)
         for sf in safes:
-            if sf == t:
-                continue
-            yield (
-                {
-                    "kind": "state",
-                    "type1": t,
-                    "type2": sf,
-                    "relation": "inside",
-                    "when": {sf: {"isOpen": False}},
-                },
-                _locked_away(t),
-            )
+            if sf != t:
+                yield _state(t, sf, "inside", {sf: {"isOpen": False}}), _locked_away(t)
         for dev in ("Microwave", "Toaster"):
             when = {dev: {"active": True}}
             row = {"kind": "state", "type1": t, "type2": dev, "relation": "inside", "when": when}
