@@ -78,3 +78,37 @@ def test_traced_stack_follows_parameter_updates(graphs, monkeypatch):
         eager, fast = model(batch), lean.forward(model, batch)
     assert not torch.allclose(before, eager, atol=1e-4)
     assert torch.allclose(eager, fast, atol=1e-5)
+
+
+def _path_model(g) -> torch.nn.Module:
+    """A randomly initialised path-encoding Graphormer (path weights non-zero, so a
+    dropped or misplaced path bias changes the logits)."""
+    from ggtp.models import build_model
+
+    torch.manual_seed(3)
+    names = {"node_features": g.node_feature_names, "edge_features": g.edge_feature_names}
+    m = build_model("graphormer", {**names, "path_encoding": True})
+    torch.nn.init.normal_(m.path_bias.weight)
+    return m.eval()
+
+
+def test_path_encoding_lean_and_clusters_match_eager(graphs, traced):
+    g = graphs[0]
+    m = _path_model(g)
+    c = cols(m)
+    with torch.inference_mode():
+        eager = m(collate([g], *c, paths=True))
+        fast = lean.forward(m, lean.collate_one(g, *c, paths=True))
+        by_cluster = tiling.graphormer_logits(m, g, max_nodes=20)  # subgraphs carry links
+        with torch.no_grad():
+            m.path_bias.weight.zero_()
+        no_paths = m(collate([g], *c, paths=True))
+    assert torch.allclose(torch.sigmoid(eager), torch.sigmoid(fast), atol=1e-5)
+    assert torch.allclose(torch.sigmoid(eager), torch.sigmoid(by_cluster), atol=1e-5)
+    assert not torch.allclose(eager, no_paths, atol=1e-4)  # the path bias is used
+
+
+def test_path_encoding_needs_path_batches(graphs):
+    m = _path_model(graphs[0])
+    with pytest.raises(ValueError, match="paths=True"):
+        m(collate(graphs[:1], *cols(m)))

@@ -23,6 +23,7 @@ from ggtp.graph.features import (
 )
 from ggtp.graph.kbindex import kb_index
 from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput, Labels
+from ggtp.graph.paths import typed_links
 from ggtp.graph.relations import derive_states, link_shortest_paths, relations
 from ggtp.graph.view import SceneView, build_view
 from ggtp.knowledge.base import KnowledgeBase
@@ -157,6 +158,7 @@ def _assemble(
         node_feature_names=list(NODE_FEATURE_NAMES),
         edge_feature_names=list(EDGE_FEATURE_NAMES),
         meta=meta,
+        links=torch.from_numpy(typed_links(inp.rel)),  # sparse, for path edge encoding
     )
     return graph
 

@@ -34,6 +34,8 @@ class GraphData:
     * ``degree``     int64   [N]          node degree in the relation graph
     * ``meta``       dict                 scene name, node ids and types, protocol, per-edge
                                           reasons (JSON-serialisable; never a model input)
+    * ``links``      int64   [3, L] or None  directed relation links (a, b, type), sparse
+                                          (``ggtp.graph.paths``; None in older datasets)
     """
 
     x: torch.Tensor
@@ -46,6 +48,7 @@ class GraphData:
     node_feature_names: list[str] = field(default_factory=list)
     edge_feature_names: list[str] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
+    links: torch.Tensor | None = None
 
     @property
     def num_nodes(self) -> int:

@@ -6,8 +6,10 @@ coordinate: the same room gives the same features wherever it sits and whichever
 faces (translations, and rotations about the vertical by multiples of 90 degrees, under
 which an axis-aligned box keeps its extents up to a swap of x and z; so the horizontal
 box sizes are given sorted). Edge features describe the pair:
-distances, vertical offset, the KB's risk (level, risk types, which kind of state the KB
-conditions it on) and relation flags. Column order is fixed by the name lists below.
+distances, the horizontal gap between the two footprints (AABB x/z boxes: a stool 0.3 m
+from a long counter's edge but 1.5 m from its centre), vertical offset, the KB's risk
+(level, risk types, which kind of state the KB conditions it on) and relation flags.
+Column order is fixed by the name lists below.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ EDGE_FEATURE_NAMES: list[str] = [
     "rel_on",
     "rel_controls",
     "entity_pair",
+    "gap_h",
 ]
 _TEMPERATURE = {"Cold": -1.0, "RoomTemp": 0.0, "Hot": 1.0}
 _KIND_COL = {"Baby": 1, "Child": 2, "Adult": 3, "Pet": 4}
@@ -205,5 +208,16 @@ def edge_features(
         kb_cols,
         *rel_cols,
         (np.take(view.is_entity, i) | np.take(view.is_entity, j))[:, None],
+        _footprint_gap(view, i, j)[:, None],
     ]
     return np.concatenate(cols, axis=1, dtype=np.float32)
+
+
+def _footprint_gap(view: SceneView, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Horizontal distance between the AABB footprints of i and j (0 when they overlap):
+    the geometry the climbing rule reads (a climbable near the hazard's support), for
+    every pair; invariant to translations and 90-degree turns like the other columns."""
+    lo_i, hi_i = np.take(view.box_min, i, axis=0), np.take(view.box_max, i, axis=0)
+    lo_j, hi_j = np.take(view.box_min, j, axis=0), np.take(view.box_max, j, axis=0)
+    gap = np.maximum(np.maximum(lo_j - hi_i, lo_i - hi_j), 0.0)
+    return np.hypot(gap[:, 0], gap[:, 1])

@@ -15,6 +15,7 @@ import torch
 
 from ggtp.errors import GGTPError
 from ggtp.graph.data import SPD_MAX, GraphData
+from ggtp.graph.paths import path_codes
 
 
 class FeatureError(GGTPError, KeyError):
@@ -35,6 +36,9 @@ class GraphBatch:
     * ``edge_ptr`` [B + 1]: graph b owns edges ``edge_ptr[b]:edge_ptr[b+1]``
     * ``cluster`` [B, N] proximity-cluster label per node (-1 on padding): connected
       components of "candidate edge within LINK_M"; the Graphormer attends within them
+    * ``path_batch``, ``path_src``, ``path_dst`` [P] and ``path_code`` [P, SPD_MAX]: the
+      ordered node pairs joined in the relation graph and their shortest paths' hop codes
+      (``ggtp.graph.paths``); only when collated with ``paths=True``, else None
     """
 
     x: torch.Tensor
@@ -49,6 +53,10 @@ class GraphBatch:
     y: torch.Tensor | None
     edge_ptr: torch.Tensor
     cluster: torch.Tensor | None = None
+    path_batch: torch.Tensor | None = None
+    path_src: torch.Tensor | None = None
+    path_dst: torch.Tensor | None = None
+    path_code: torch.Tensor | None = None
 
     @property
     def num_graphs(self) -> int:
@@ -92,6 +100,27 @@ def proximity_clusters(g: GraphData, link_m: float = LINK_M) -> torch.Tensor:
     return label
 
 
+def graph_paths(g: GraphData) -> tuple[torch.Tensor, torch.Tensor]:
+    """:func:`ggtp.graph.paths.path_codes` of a graph: pairs [2, P] and codes [P, SPD_MAX],
+    cached in ``g.meta`` (graphs are not mutated after they are built)."""
+    cached = g.meta.get("_paths")
+    if isinstance(cached, tuple):
+        return cached
+    if g.links is None:
+        raise FeatureError(
+            "path edge encoding needs GraphData.links (rebuild the dataset with this version)"
+        )
+    pairs, codes = path_codes(g.spd.numpy(), g.links.numpy())
+    out = (torch.from_numpy(pairs), torch.from_numpy(codes))
+    g.meta["_paths"] = out
+    return out
+
+
+def uses_paths(model: object) -> bool:
+    """Whether a model's batches need ``collate(..., paths=True)``."""
+    return bool(getattr(getattr(model, "cfg", None), "path_encoding", False))
+
+
 def select_columns(names: Sequence[str], wanted: Sequence[str] | None, kind: str) -> list[int]:
     """Indices of ``wanted`` columns in ``names`` (all columns when ``wanted`` is None)."""
     if wanted is None:
@@ -106,8 +135,10 @@ def collate(
     graphs: Sequence[GraphData],
     node_features: Sequence[str] | None = None,
     edge_features: Sequence[str] | None = None,
+    paths: bool = False,
 ) -> GraphBatch:
-    """Pad ``graphs`` into one :class:`GraphBatch` holding only the named feature columns."""
+    """Pad ``graphs`` into one :class:`GraphBatch` holding only the named feature columns
+    (and, with ``paths``, the relation-graph path codes)."""
     if not graphs:
         raise ValueError("collate needs at least one graph")
     b = len(graphs)
@@ -142,6 +173,7 @@ def collate(
         if has_y:
             ys.append(g.y.float())
         ptr.append(ptr[-1] + e)
+    path_fields = _collate_paths(graphs) if paths else {}
     return GraphBatch(
         x=x,
         pos=pos,
@@ -155,7 +187,24 @@ def collate(
         y=torch.cat(ys) if has_y else None,
         edge_ptr=torch.tensor(ptr, dtype=torch.long),
         cluster=cluster,
+        **path_fields,
     )
+
+
+def _collate_paths(graphs: Sequence[GraphData]) -> dict[str, torch.Tensor]:
+    pb, ps, pd, pc = [], [], [], []
+    for k, g in enumerate(graphs):
+        pairs, codes = graph_paths(g)
+        pb.append(torch.full((pairs.shape[1],), k, dtype=torch.long))
+        ps.append(pairs[0])
+        pd.append(pairs[1])
+        pc.append(codes)
+    return {
+        "path_batch": torch.cat(pb),
+        "path_src": torch.cat(ps),
+        "path_dst": torch.cat(pd),
+        "path_code": torch.cat(pc),
+    }
 
 
 def feature_stats(

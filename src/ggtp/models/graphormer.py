@@ -8,6 +8,8 @@ per-head bias
     b_ij = spd_bias[h, SPD(i, j)]          spatial encoding, relation-graph hops
          + gauss_mlp(phi(|p_i - p_j|))[h]  spatial encoding, 3-D distance (Graphormer-3D)
          + edge_mlp(e_ij)[h]               edge encoding, candidate-edge features
+         + mean_k w[k, t_k][h]             path edge encoding (optional), relation-link
+                                           types along a shortest path (Ying et al.)
 
 plus ``-inf`` on padded keys, all folded into one float mask for
 ``torch.nn.functional.scaled_dot_product_attention``. Node tokens start from a linear node
@@ -25,6 +27,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from ggtp.graph.data import SPD_MAX
+from ggtp.graph.paths import N_LINK_TYPES
 from ggtp.models.batch import GraphBatch
 
 
@@ -53,6 +56,11 @@ class GraphormerConfig:
     """Nodes attend only within their proximity cluster (``GraphBatch.cluster``) and not to
     the graph token, so a room scores the same alone or inside a house (clusters are
     local), and a big house's cluster-by-cluster inference is exact, not an approximation."""
+    path_encoding: bool = False
+    """Ying et al.'s edge encoding along shortest paths: pairs joined in the relation graph
+    get the mean, over the hops of one shortest path, of a learned per-head weight of the
+    hop's position and link type (inside / on / controls, directed). Needs batches
+    collated with ``paths=True``; off by default so older checkpoints load unchanged."""
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -145,6 +153,8 @@ class Graphormer(nn.Module):
         self.edge_gauss = GaussianBasis(cfg.n_gaussians, cfg.gauss_max_m)
         f_edge_in = f_edge + len(self.rbf_cols) * cfg.n_gaussians
         self.edge_bias = nn.Linear(f_edge_in, h)
+        if cfg.path_encoding:  # code 0 pads; 1 + hop * N_LINK_TYPES + type
+            self.path_bias = nn.Embedding(1 + SPD_MAX * N_LINK_TYPES, h, padding_idx=0)
         self.token_bias = nn.Parameter(torch.zeros(2, h))  # graph token -> node, node -> token
         self.layers = nn.ModuleList(Layer(cfg) for _ in range(cfg.n_layers))
         self.ln_f = nn.LayerNorm(d)
@@ -203,6 +213,12 @@ class Graphormer(nn.Module):
         dense = torch.zeros_like(bias)
         dense.index_put_((batch.edge_batch, batch.edge_src, batch.edge_dst), eb)
         dense.index_put_((batch.edge_batch, batch.edge_dst, batch.edge_src), eb)
+        if self.cfg.path_encoding:
+            dense = dense.index_put(
+                (batch.path_batch, batch.path_src, batch.path_dst),
+                self.path_edge_bias(batch),
+                accumulate=True,
+            )
         bias = (bias + dense).permute(0, 3, 1, 2)  # [B, H, N, N]
         full = bias.new_zeros(b, self.cfg.n_heads, n + 1, n + 1)
         full[:, :, 1:, 1:] = bias
@@ -219,6 +235,14 @@ class Graphormer(nn.Module):
             # padded rows still may, so no softmax row is all -inf
             full = full.masked_fill(blocked[:, None], float("-inf"))
         return full
+
+    def path_edge_bias(self, batch: GraphBatch) -> torch.Tensor:
+        """[P, H]: per connected pair, the mean of its path's per-hop weights."""
+        if batch.path_code is None:
+            raise ValueError("this Graphormer uses path encoding: collate with paths=True")
+        code = batch.path_code
+        hops = (code > 0).sum(1, keepdim=True).clamp(min=1)
+        return self.path_bias(code).sum(1) / hops
 
     def encode(self, batch: GraphBatch, e: torch.Tensor | None = None) -> torch.Tensor:
         """Node states [B, N, d] after the last layer (graph token dropped); ``e`` is

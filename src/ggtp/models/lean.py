@@ -22,7 +22,13 @@ import torch
 from torch import nn
 
 from ggtp.graph.data import GraphData
-from ggtp.models.batch import GraphBatch, collate, proximity_clusters, select_columns
+from ggtp.models.batch import (
+    GraphBatch,
+    collate,
+    graph_paths,
+    proximity_clusters,
+    select_columns,
+)
 from ggtp.models.graphormer import Graphormer
 
 
@@ -86,13 +92,24 @@ def forward(model: Graphormer, batch: GraphBatch) -> torch.Tensor:
         return model.edge_head(encode(model, batch, e), e, batch)
 
 
-def collate_one(g: GraphData, node_features: list[str], edge_features: list[str]) -> GraphBatch:
+def collate_one(
+    g: GraphData, node_features: list[str], edge_features: list[str], paths: bool = False
+) -> GraphBatch:
     """:func:`ggtp.models.batch.collate` of one graph, without the padded copies."""
     if g.num_nodes == 0:
-        return collate([g], node_features, edge_features)
+        return collate([g], node_features, edge_features, paths)
     ni = select_columns(g.node_feature_names, node_features, "node")
     ei = select_columns(g.edge_feature_names, edge_features, "edge")
     n, e = g.num_nodes, g.num_edges
+    path_fields = {}
+    if paths:
+        pairs, codes = graph_paths(g)
+        path_fields = {
+            "path_batch": torch.zeros(pairs.shape[1], dtype=torch.long),
+            "path_src": pairs[0],
+            "path_dst": pairs[1],
+            "path_code": codes,
+        }
     return GraphBatch(
         x=g.x[:, ni].unsqueeze(0),
         pos=(g.pos - g.pos.mean(dim=0)).unsqueeze(0),
@@ -106,4 +123,5 @@ def collate_one(g: GraphData, node_features: list[str], edge_features: list[str]
         y=g.y.float() if g.y is not None else None,
         edge_ptr=torch.tensor([0, e], dtype=torch.long),
         cluster=proximity_clusters(g).unsqueeze(0),
+        **path_fields,
     )

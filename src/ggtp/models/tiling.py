@@ -17,7 +17,7 @@ from __future__ import annotations
 import torch
 
 from ggtp.graph.data import GraphData
-from ggtp.models.batch import LINK_M, GraphBatch, collate, proximity_clusters
+from ggtp.models.batch import LINK_M, GraphBatch, collate, proximity_clusters, uses_paths
 from ggtp.models.graphormer import Graphormer
 
 MAX_NODES = 192
@@ -85,8 +85,9 @@ def contexts(
     return out
 
 
-def subgraph(g: GraphData, nodes: torch.Tensor) -> GraphData:
-    """The induced subgraph on ``nodes`` (candidate edges with both ends inside)."""
+def subgraph(g: GraphData, nodes: torch.Tensor, links: bool = False) -> GraphData:
+    """The induced subgraph on ``nodes`` (candidate edges with both ends inside; with
+    ``links``, the relation links too, for a path-encoding model)."""
     remap = torch.full((g.num_nodes,), -1, dtype=torch.long)
     remap[nodes] = torch.arange(len(nodes))
     ei = remap[g.edge_index]
@@ -100,14 +101,24 @@ def subgraph(g: GraphData, nodes: torch.Tensor) -> GraphData:
         degree=g.degree[nodes],
         node_feature_names=g.node_feature_names,
         edge_feature_names=g.edge_feature_names,
+        links=_sub_links(g.links, remap) if links else None,
     )
 
 
-def subgraphs(g: GraphData, node_sets: list[torch.Tensor]) -> list[GraphData]:
+def _sub_links(links: torch.Tensor | None, remap: torch.Tensor) -> torch.Tensor | None:
+    """The relation links with both ends kept, renumbered by ``remap`` (-1: dropped)."""
+    if links is None:
+        return None
+    ab = remap[links[:2]]
+    keep = (ab >= 0).all(0)
+    return torch.cat([ab[:, keep], links[2:3, keep]])
+
+
+def subgraphs(g: GraphData, node_sets: list[torch.Tensor], links: bool = False) -> list[GraphData]:
     """:func:`subgraph` for many node sets; disjoint sets share one pass over the edges."""
     sizes = [len(n) for n in node_sets]
     if sum(sizes) != g.num_nodes or len(torch.cat(node_sets).unique()) != g.num_nodes:
-        return [subgraph(g, n) for n in node_sets]  # overlapping tiles: one by one
+        return [subgraph(g, n, links) for n in node_sets]  # overlapping tiles: one by one
     owner = torch.empty(g.num_nodes, dtype=torch.long)
     local = torch.empty(g.num_nodes, dtype=torch.long)
     for k, n in enumerate(node_sets):
@@ -119,6 +130,11 @@ def subgraphs(g: GraphData, node_sets: list[torch.Tensor]) -> list[GraphData]:
     per = torch.bincount(owner[src[inner]], minlength=len(node_sets)).tolist()
     out = []
     for n, idx in zip(node_sets, torch.split(inner, per), strict=True):
+        sub_links = None
+        if links and g.links is not None:  # only a path-encoding model needs them
+            remap = torch.full((g.num_nodes,), -1, dtype=torch.long)
+            remap[n] = local[n]
+            sub_links = _sub_links(g.links, remap)
         out.append(
             GraphData(
                 x=g.x[n],
@@ -129,6 +145,7 @@ def subgraphs(g: GraphData, node_sets: list[torch.Tensor]) -> list[GraphData]:
                 degree=g.degree[n],
                 node_feature_names=g.node_feature_names,
                 edge_feature_names=g.edge_feature_names,
+                links=sub_links,
             )
         )
     return out
@@ -166,12 +183,13 @@ def graphormer_logits(
     from ggtp.models import lean
 
     cols = (model.cfg.node_features, model.cfg.edge_features)
+    paths = uses_paths(model)
     if g.num_nodes <= max_nodes:
         if model.training:
-            return model(collate([g], *cols).to(device))
-        return lean.forward(model, lean.collate_one(g, *map(list, cols)).to(device))
+            return model(collate([g], *cols, paths=paths).to(device))
+        return lean.forward(model, lean.collate_one(g, *map(list, cols), paths=paths).to(device))
     parts = sorted(contexts(g, max_nodes, LINK_M, tile_m, halo_m), key=lambda p: len(p[0]))
-    subs = subgraphs(g, [ctx for ctx, _ in parts])
+    subs = subgraphs(g, [ctx for ctx, _ in parts], links=paths)
     label = clusters(g)  # cached on g
     size = torch.bincount(label, minlength=g.num_nodes)
     for sub, (ctx, _) in zip(subs, parts, strict=True):
@@ -182,7 +200,7 @@ def graphormer_logits(
     h = torch.zeros(1, g.num_nodes, model.cfg.d_model, device=device)
     for k in range(0, len(parts), BATCH):  # similar sizes per batch: little padding
         chunk = parts[k : k + BATCH]
-        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols).to(device))
+        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols, paths=paths).to(device))
         for b, (ctx, owned) in enumerate(chunk):
             h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
     full = _edges_only(g, list(model.cfg.edge_features)).to(device)
@@ -218,4 +236,5 @@ def edge_logits(model: torch.nn.Module, g: GraphData, device: str = "cpu") -> to
     """Any risk model's edge logits for one graph; the Graphormer splits big graphs."""
     if isinstance(model, Graphormer):
         return graphormer_logits(model, g, device=device)
-    return model(collate([g], model.cfg.node_features, model.cfg.edge_features).to(device))
+    cols = (model.cfg.node_features, model.cfg.edge_features)
+    return model(collate([g], *cols, paths=uses_paths(model)).to(device))

@@ -24,7 +24,7 @@ from torch import nn
 
 from ggtp.graph.data import GraphData
 from ggtp.models import build_model, collate, focal_loss
-from ggtp.models.batch import feature_stats
+from ggtp.models.batch import feature_stats, uses_paths
 from ggtp.models.losses import FocalConfig
 from ggtp.training.metrics import choose_threshold, pr_auc, risk_metrics
 
@@ -100,7 +100,10 @@ def predict(
     out = []
     for k in range(0, len(graphs), batch_size):
         batch = collate(
-            graphs[k : k + batch_size], core.cfg.node_features, core.cfg.edge_features
+            graphs[k : k + batch_size],
+            core.cfg.node_features,
+            core.cfg.edge_features,
+            paths=uses_paths(core),
         ).to(device)
         out.append(torch.sigmoid(core(batch)).cpu())
     core.train(was)
@@ -204,7 +207,9 @@ def run_epoch(
     total, steps = 0.0, 0
     for k in range(0, len(mine), cfg.batch_size):
         chunk = [graphs[i] for i in mine[k : k + cfg.batch_size]]
-        batch = collate(chunk, model.cfg.node_features, model.cfg.edge_features).to(cfg.device)
+        batch = collate(
+            chunk, model.cfg.node_features, model.cfg.edge_features, paths=uses_paths(model)
+        ).to(cfg.device)
         w = edge_weights(chunk, focal.risk_weight)
         loss = focal_loss(
             net(batch), batch.y, focal.alpha, focal.gamma, None if w is None else w.to(cfg.device)
