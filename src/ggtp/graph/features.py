@@ -217,7 +217,8 @@ def _footprint_gap(view: SceneView, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Horizontal distance between the AABB footprints of i and j (0 when they overlap):
     the geometry the climbing rule reads (a climbable near the hazard's support), for
     every pair; invariant to translations and 90-degree turns like the other columns."""
-    lo_i, hi_i = np.take(view.box_min, i, axis=0), np.take(view.box_max, i, axis=0)
-    lo_j, hi_j = np.take(view.box_min, j, axis=0), np.take(view.box_max, j, axis=0)
-    gap = np.maximum(np.maximum(lo_j - hi_i, lo_i - hi_j), 0.0)
-    return np.hypot(gap[:, 0], gap[:, 1])
+    lo, hi = view.box_min, view.box_max
+    boxes = np.concatenate([(lo + hi) / 2, (hi - lo) / 2], axis=1)  # centre, half size
+    a, b = np.take(boxes, i, axis=0), np.take(boxes, j, axis=0)
+    gap = np.maximum(np.abs(a[:, :2] - b[:, :2]) - (a[:, 2:] + b[:, 2:]), 0.0)
+    return np.sqrt(gap[:, 0] ** 2 + gap[:, 1] ** 2)

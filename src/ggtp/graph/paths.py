@@ -24,16 +24,14 @@ N_LINK_TYPES = len(LINK_TYPES)
 
 def typed_links(rel: Relations) -> np.ndarray:
     """int64 [3, L]: (a, b, type) per directed link, both directions of every relation
-    pair, one type per (a, b) (the first of inside, on, controls when a pair has several)."""
-    n = max(rel.n, 1)
+    pair. Only stacked here (the build stays cheap); a pair with several relations is
+    resolved by :func:`path_codes` (the first of inside, on, controls wins)."""
     parts = []
     for k, p in enumerate((rel.inside_pairs, rel.on_pairs, rel.controls_pairs)):
-        p = p.reshape(-1, 2)
-        parts.append(np.stack([p[:, 0], p[:, 1], np.full(len(p), 2 * k)]))
-        parts.append(np.stack([p[:, 1], p[:, 0], np.full(len(p), 2 * k + 1)]))
-    links = np.concatenate(parts, axis=1).astype(np.int64)
-    _, first = np.unique(links[0] * n + links[1], return_index=True)  # sorted by (a, b)
-    return links[:, first]
+        p = p.reshape(-1, 2).T
+        parts.append(np.concatenate([p, np.full((1, p.shape[1]), 2 * k)]))
+        parts.append(np.concatenate([p[::-1], np.full((1, p.shape[1]), 2 * k + 1)]))
+    return np.concatenate(parts, axis=1).astype(np.int64, copy=False)
 
 
 def path_codes(
@@ -46,8 +44,9 @@ def path_codes(
     empty = (np.zeros((2, 0), dtype=np.int64), np.zeros((0, max_hops), dtype=np.int64))
     if links.shape[1] == 0:
         return empty
-    a, b, t = links
     n = int(spd.shape[0])
+    _, first = np.unique(links[0] * n + links[1], return_index=True)  # one type per (a, b)
+    a, b, t = links[:, first]
     label = np.arange(n)
     while True:  # components of the links: label propagation to the smallest index
         new = label.copy()
