@@ -57,7 +57,9 @@ def test_sparse_build_equals_dense(name, view, kb):
         gi, gj = candidate_pairs(view, PRUNE_RADIUS)
     assert np.array_equal(gi, di) and np.array_equal(gj, dj)
     sparse = edge_features(view, inp.kbi, inp.rel, inp.i, inp.j)
-    cols = sparse[:, -4:-1].astype(bool)
+    names = features.EDGE_FEATURE_NAMES
+    rel_cols = [names.index(c) for c in ("rel_inside", "rel_on", "rel_controls")]
+    cols = sparse[:, rel_cols].astype(bool)
     for k, col in enumerate(dense_relation_columns(inp.rel, inp.i, inp.j)):
         assert np.array_equal(cols[:, k], col)
     adj = inp.rel.adjacency
