@@ -17,18 +17,25 @@ $GGTP data build --protocol context --split unseen-types --out datasets/context/
 out() {  # out PROTOCOL SPLIT MODEL SEED
   if [ "$4" = 0 ]; then echo "$CK/$1/$2/$3"; else echo "$CK/$1/$2/$3/seed-$4"; fi
 }
-PAPER="--epochs 30 --patience 8 -o n_gaussians=32 --min-recall 0.99"
-CONTEXT="--epochs 12 --patience 4"       # context/scene (6 epochs left runs still improving)
-UNSEEN="--epochs 6 --patience 3"         # context/unseen-types: the shorter budget it had
+# The edge columns every model read before `gap_h` existed (issue 12 round 3): the paper
+# and unseen-types checkpoints were chosen with them, so they keep them.
+OLD_EDGES='["distance","distance_h","dy","kb_level","kb_level_otherwise","risk_physical","risk_thermal","risk_fall","risk_chemical","risk_electrical","risk_water","kb_conditional","kb_when_active","kb_when_hot","kb_when_wet","kb_when_inside","rel_inside","rel_on","rel_controls","entity_pair"]'
+# paper Graphormer: 32 Gaussians over 0-2.5 m, chosen on validation among 16/32 x 2.5/6 m
+PAPER_G="--epochs 30 --patience 8 -o n_gaussians=32 -o gauss_max_m=2.5 -o 'edge_features=$OLD_EDGES' --min-recall 0.99"
+PAPER_M="--epochs 30 --patience 8 -o n_gaussians=32 -o 'edge_features=$OLD_EDGES' --min-recall 0.99"
+# context/scene: every column (gap_h included) and its Gaussian expansion; 12 epochs
+CONTEXT="--epochs 12 --patience 4 -o 'edge_rbf_features=[\"distance\",\"distance_h\",\"gap_h\"]'"
+UNSEEN="--epochs 6 --patience 3 -o 'edge_features=$OLD_EDGES'"  # the shorter budget it had
 {
   for seed in 0 1 2; do
     for model in graphormer pairwise_mlp; do
       echo "--protocol context --split scene --model $model --seed $seed $CONTEXT --out $(out context scene $model $seed)"
-      echo "--protocol paper --split scene --model $model --seed $seed $PAPER --out $(out paper scene $model $seed)"
     done
-  done
-  for model in graphormer pairwise_mlp; do
-    echo "--protocol context --split unseen-types --model $model --seed 0 $UNSEEN --out $(out context unseen-types $model 0)"
+    echo "--protocol paper --split scene --model graphormer --seed $seed $PAPER_G --out $(out paper scene graphormer $seed)"
+    echo "--protocol paper --split scene --model pairwise_mlp --seed $seed $PAPER_M --out $(out paper scene pairwise_mlp $seed)"
+    for model in graphormer pairwise_mlp; do
+      echo "--protocol context --split unseen-types --model $model --seed $seed $UNSEEN --out $(out context unseen-types $model $seed)"
+    done
   done
   echo "--protocol paper --split scene --model ggtp_transformerconv --seed 0 --epochs 15 --patience 5 --min-recall 0.99 --out $(out paper scene ggtp_transformerconv 0)"
   for split in scene unseen-types; do
