@@ -218,7 +218,10 @@ def _footprint_gap(view: SceneView, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     the geometry the climbing rule reads (a climbable near the hazard's support), for
     every pair; invariant to translations and 90-degree turns like the other columns."""
     lo, hi = view.box_min, view.box_max
-    boxes = np.concatenate([(lo + hi) / 2, (hi - lo) / 2], axis=1)  # centre, half size
-    a, b = np.take(boxes, i, axis=0), np.take(boxes, j, axis=0)
-    gap = np.maximum(np.abs(a[:, :2] - b[:, :2]) - (a[:, 2:] + b[:, 2:]), 0.0)
-    return np.sqrt(gap[:, 0] ** 2 + gap[:, 1] ** 2)
+    centre, half = (lo + hi) / 2, (hi - lo) / 2
+    sq = np.zeros(len(i))
+    for ax in (0, 1):  # 1-D contiguous gathers: strided [E, 2] slices cost 10x more
+        c, h = np.ascontiguousarray(centre[:, ax]), np.ascontiguousarray(half[:, ax])
+        g = np.maximum(np.abs(c.take(i) - c.take(j)) - (h.take(i) + h.take(j)), 0.0)
+        sq += g * g
+    return np.sqrt(sq)
