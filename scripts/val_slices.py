@@ -1,9 +1,8 @@
 """Validation-only scores of checkpoints: overall and relational-slice PR-AUC.
 
 Model choices in docs/models.md read this, never the test split. The relational slice of
-validation has the same definition as the test one (``GraphData.meta["edge_relational"]``),
-split further into "contained" (the object is inside an openable receptacle) and "climb"
-(above reach, within the climb bonus) by the edge's KB reason / the object's parents.
+validation has the same definition as the test one (``GraphData.meta["edge_relational"]``).
+Also prints precision / recall / F1 at each checkpoint's own (validation) threshold.
 Usage: python scripts/val_slices.py DATASET_DIR CHECKPOINT_DIR [CHECKPOINT_DIR ...]
 """
 
