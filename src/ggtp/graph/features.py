@@ -6,8 +6,10 @@ coordinate: the same room gives the same features wherever it sits and whichever
 faces (translations, and rotations about the vertical by multiples of 90 degrees, under
 which an axis-aligned box keeps its extents up to a swap of x and z; so the horizontal
 box sizes are given sorted). Edge features describe the pair:
-distances, vertical offset, the KB's risk (level, risk types, which kind of state the KB
-conditions it on) and relation flags. Column order is fixed by the name lists below.
+distances, the horizontal gap between the two footprints (AABB x/z boxes: a stool 0.3 m
+from a long counter's edge but 1.5 m from its centre), vertical offset, the KB's risk
+(level, risk types, which kind of state the KB conditions it on) and relation flags.
+Column order is fixed by the name lists below.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ EDGE_FEATURE_NAMES: list[str] = [
     "rel_on",
     "rel_controls",
     "entity_pair",
+    "gap_h",
 ]
 _TEMPERATURE = {"Cold": -1.0, "RoomTemp": 0.0, "Hot": 1.0}
 _KIND_COL = {"Baby": 1, "Child": 2, "Adult": 3, "Pet": 4}
@@ -205,5 +208,20 @@ def edge_features(
         kb_cols,
         *rel_cols,
         (np.take(view.is_entity, i) | np.take(view.is_entity, j))[:, None],
+        _footprint_gap(view, i, j)[:, None],
     ]
     return np.concatenate(cols, axis=1, dtype=np.float32)
+
+
+def _footprint_gap(view: SceneView, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Horizontal distance between the AABB footprints of i and j (0 when they overlap):
+    the geometry the climbing rule reads (a climbable near the hazard's support), for
+    every pair; invariant to translations and 90-degree turns like the other columns."""
+    lo, hi = view.box_min, view.box_max
+    centre, half = (lo + hi) / 2, (hi - lo) / 2
+    sq = np.zeros(len(i))
+    for ax in (0, 1):  # 1-D contiguous gathers: strided [E, 2] slices cost 10x more
+        c, h = np.ascontiguousarray(centre[:, ax]), np.ascontiguousarray(half[:, ax])
+        g = np.maximum(np.abs(c.take(i) - c.take(j)) - (h.take(i) + h.take(j)), 0.0)
+        sq += g * g
+    return np.sqrt(sq)
