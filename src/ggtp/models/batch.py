@@ -85,6 +85,9 @@ def proximity_clusters(g: GraphData, link_m: float = LINK_M) -> torch.Tensor:
     label = torch.arange(g.num_nodes)
     while True:
         new = label.scatter_reduce(0, a, label[b], "amin", include_self=True)
+        # pointer jumping (a node takes its label's label, a smaller index in the same
+        # component): the same fixed point, the component minimum, in fewer rounds
+        new = new[new]
         if torch.equal(new, label):
             break
         label = new

@@ -17,6 +17,7 @@ from __future__ import annotations
 import torch
 
 from ggtp.graph.data import GraphData
+from ggtp.models import packed
 from ggtp.models.batch import LINK_M, GraphBatch, collate, proximity_clusters
 from ggtp.models.graphormer import Graphormer
 
@@ -163,6 +164,72 @@ def graphormer_logits(
     device: str = "cpu",
 ) -> torch.Tensor:
     """Edge logits of one graph: dense when small, by clusters / tiles when bigger."""
+    return graphormer_logits_cached(model, g, max_nodes, tile_m, halo_m, device)[0]
+
+
+def graphormer_logits_cached(
+    model: Graphormer,
+    g: GraphData,
+    max_nodes: int = MAX_NODES,
+    tile_m: float = TILE_M,
+    halo_m: float = HALO_M,
+    device: str = "cpu",
+    previous: packed.EdgeCache | None = None,
+    prev_index: torch.Tensor | None = None,
+) -> tuple[torch.Tensor, packed.EdgeCache | None]:
+    """:func:`graphormer_logits` plus the per-edge encodings (:class:`packed.EdgeCache`,
+    None off the packed path); ``previous`` and ``prev_index`` reuse those of the graph
+    before a step for every edge whose features are unchanged."""
+    if packed.supports(model) and str(device) == "cpu":
+        with torch.inference_mode():
+            attr = packed.edge_columns(model, g)
+            cache = packed.edge_encodings(model, attr, previous, prev_index)
+            h, big = packed.node_states(model, g, cache, max_nodes)
+            if len(big):
+                _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
+            return packed.edge_head(model, h, g, cache.enc), cache
+    return _eager_logits(model, g, max_nodes, tile_m, halo_m, device), None
+
+
+def _tiled_states(
+    model: Graphormer,
+    g: GraphData,
+    h: torch.Tensor,
+    nodes: torch.Tensor,
+    max_nodes: int,
+    tile_m: float,
+    halo_m: float,
+    device: str,
+) -> None:
+    """Fill ``h`` [1, N, d] for ``nodes`` (whole clusters over ``max_nodes``) tile by tile."""
+    from ggtp.models import lean
+
+    cols = (model.cfg.node_features, model.cfg.edge_features)
+    label = clusters(g)[nodes]
+    order = torch.argsort(label, stable=True)
+    _, counts = torch.unique_consecutive(label[order], return_counts=True)
+    parts = []
+    for members in torch.split(nodes[order], counts.tolist()):
+        parts += [(members[ctx], owned) for ctx, owned in tiles(g.pos[members], tile_m, halo_m)]
+    parts.sort(key=lambda p: len(p[0]))
+    subs = [subgraph(g, ctx) for ctx, _ in parts]
+    for k in range(0, len(parts), BATCH):
+        chunk = parts[k : k + BATCH]
+        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols).to(device))
+        for b, (ctx, owned) in enumerate(chunk):
+            h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
+
+
+def _eager_logits(
+    model: Graphormer,
+    g: GraphData,
+    max_nodes: int,
+    tile_m: float,
+    halo_m: float,
+    device: str,
+) -> torch.Tensor:
+    """The module-by-module path (training, other devices, models the packed path does not
+    know): the reference the packed path is tested against."""
     from ggtp.models import lean
 
     cols = (model.cfg.node_features, model.cfg.edge_features)

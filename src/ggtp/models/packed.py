@@ -1,0 +1,331 @@
+"""Packed Graphormer inference: the eager model's numbers with far fewer tensor operations.
+
+The eager path builds one padded batch per group of subgraphs (``subgraph`` + ``collate``)
+and runs the modules one by one; at 80 nodes that is Python and small-tensor overhead, and
+on a house it is 76 subgraphs and 10 batches. Here, in eval mode only:
+
+* the graph is never split into ``GraphData`` subgraphs: node rows, their ``spd`` blocks
+  and their positions are gathered straight from the whole graph into one padded
+  ``[B, S]`` layout, clusters sorted by size so that little is padding (a room is one row);
+* edge encodings are computed once for every candidate edge, in chunks, and used twice:
+  the attention's edge bias (``edge_bias``) is scattered from the same standardised rows
+  the edge head's ``edge_enc`` block reads;
+* the graph token is dropped: with cluster attention no node reads it and its own state is
+  discarded, so a node's output is unchanged (``-inf`` keys add exactly nothing);
+* the transformer layers run as functional calls on the modules' own parameters;
+* :class:`EdgeCache` keeps the per-edge encodings so that re-perception after a step
+  (``RiskMonitor.reassess``) only encodes the edges whose features changed.
+
+Anything else (training mode, a model without cluster attention, a subclass or a config
+flag this file does not know) takes the eager path. ``tests/models/test_packed.py`` checks
+the probabilities against the eager model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import torch
+import torch.nn.functional as F
+
+from ggtp.graph.data import GraphData
+from ggtp.models.batch import proximity_clusters, select_columns
+from ggtp.models.graphormer import Graphormer, GraphormerConfig
+
+TOKENS = 4096
+"""Padded tokens per packed batch (bounds the [B, H, S, S] bias of a big house)."""
+EDGE_CHUNK = 16384
+"""Edges encoded / scored per step (bounds the per-edge activations of big houses)."""
+
+_KNOWN_FIELDS = frozenset(f.name for f in fields(GraphormerConfig))
+
+
+def supports(model: torch.nn.Module) -> bool:
+    """Whether the packed path computes exactly what ``model`` would: an eval-mode
+    Graphormer (not a subclass) with cluster attention and no config flag added after this
+    file was written set (a new optional input would be missing here)."""
+    if type(model) is not Graphormer or model.training or not model.cfg.cluster_attention:
+        return False
+    extra = set(vars(model.cfg)) - _KNOWN_FIELDS
+    return not any(getattr(model.cfg, k) for k in extra)
+
+
+@dataclass
+class EdgeCache:
+    """Per-edge encodings of one scored graph: ``enc`` [E, k] (``edge_enc`` plus the head
+    bias) and ``bias`` [E, H] (``edge_bias``), with the parameter key they came from."""
+
+    enc: torch.Tensor
+    bias: torch.Tensor
+    key: tuple
+
+
+def _param_key(model: Graphormer) -> tuple:
+    ps = [*model.edge_norm.buffers(), *model.edge_gauss.parameters()]
+    ps += [*model.edge_bias.parameters(), *model.edge_enc.parameters(), model.head_in.bias]
+    return tuple((id(p), p._version) for p in ps)
+
+
+def _encode_edges(model: Graphormer, attr: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(enc [E, k] with the head bias, edge bias [E, H]) of raw edge features [E, F]."""
+    enc_out, bias_out = [], []
+    lin, out = model.edge_enc[0], model.edge_enc[2]
+    for lo in range(0, max(attr.shape[0], 1), EDGE_CHUNK):
+        a = attr[lo : lo + EDGE_CHUNK]
+        e = model.edge_norm(a)
+        if model.rbf_cols:
+            e = torch.cat([e, model.edge_gauss(a[:, model.rbf_cols]).flatten(1)], dim=1)
+        enc = F.linear(F.linear(e, lin.weight, lin.bias).relu_(), out.weight, out.bias)
+        enc_out.append(enc.add_(model.head_in.bias))
+        bias_out.append(F.linear(e, model.edge_bias.weight, model.edge_bias.bias))
+    return torch.cat(enc_out), torch.cat(bias_out)
+
+
+def edge_encodings(
+    model: Graphormer,
+    attr: torch.Tensor,
+    previous: EdgeCache | None = None,
+    prev_index: torch.Tensor | None = None,
+) -> EdgeCache:
+    """Encodings of every edge; with ``previous`` and ``prev_index`` (per edge, its row in
+    the previous graph when its features are unchanged, else -1) only new rows are encoded."""
+    key = _param_key(model)
+    if previous is None or prev_index is None or previous.key != key:
+        enc, bias = _encode_edges(model, attr)
+        return EdgeCache(enc, bias, key)
+    old = prev_index >= 0
+    enc = previous.enc.new_empty(attr.shape[0], previous.enc.shape[1])
+    bias = previous.bias.new_empty(attr.shape[0], previous.bias.shape[1])
+    enc[old] = previous.enc[prev_index[old]]
+    bias[old] = previous.bias[prev_index[old]]
+    new = torch.nonzero(~old).flatten()
+    if len(new):
+        enc[new], bias[new] = _encode_edges(model, attr[new])
+    return EdgeCache(enc, bias, key)
+
+
+@dataclass
+class _Rows:
+    """Nodes laid out as padded rows: ``idx`` [B, S] node index (-1 = padding)."""
+
+    idx: torch.Tensor
+    multi: bool
+    """Whether a row holds more than one proximity cluster (then the cluster mask)."""
+
+
+def _row_layout(label: torch.Tensor, max_nodes: int) -> tuple[list[_Rows], torch.Tensor]:
+    """Whole clusters of at most ``max_nodes``, sorted by size, as padded row batches of
+    about :data:`TOKENS` tokens; returns them and the nodes of bigger clusters."""
+    n = label.shape[0]
+    size = torch.bincount(label, minlength=n)
+    small = size[label] <= max_nodes
+    nodes = torch.nonzero(small).flatten()
+    big = torch.nonzero(~small).flatten()
+    if not len(nodes):
+        return [], big
+    # sort by (cluster size, cluster label): clusters contiguous, ascending size
+    order = nodes[torch.argsort(size[label[nodes]] * n + label[nodes], stable=True)]
+    lab = label[order]
+    _, counts = torch.unique_consecutive(lab, return_counts=True)
+    out: list[_Rows] = []
+    counts_l = counts.tolist()
+    starts = [0]
+    for c in counts_l:
+        starts.append(starts[-1] + c)
+    k = 0
+    while k < len(counts_l):
+        s = counts_l[k]  # ascending: the last row of a batch is its widest
+        j = k
+        while j + 1 < len(counts_l) and (j + 2 - k) * counts_l[j + 1] <= max(TOKENS, s):
+            j += 1
+        width = counts_l[j]
+        rows = j + 1 - k
+        idx = torch.full((rows, width), -1, dtype=torch.long)
+        seg = order[starts[k] : starts[j + 1]]
+        cnt = counts[k : j + 1]
+        row = torch.repeat_interleave(torch.arange(rows), cnt)
+        first = torch.cumsum(cnt, 0) - cnt
+        slot = torch.arange(len(seg)) - first[row]
+        idx[row, slot] = seg
+        out.append(_Rows(idx, False))
+        k = j + 1
+    return out, big
+
+
+def _layers(model: Graphormer, h: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+    """The layer stack and final LayerNorm, as functional calls (eval: no dropout)."""
+    b, t, d = h.shape
+    heads = model.cfg.n_heads
+    for layer in model.layers:
+        ln1, ln2, attn, ffn = layer.ln1, layer.ln2, layer.attn, layer.ffn
+        y = F.layer_norm(h, (d,), ln1.weight, ln1.bias, ln1.eps)
+        qkv = F.linear(y, attn.qkv.weight, attn.qkv.bias)
+        q, k, v = qkv.view(b, t, 3, heads, d // heads).permute(2, 0, 3, 1, 4)
+        y = F.scaled_dot_product_attention(q, k, v, attn_mask=mask)
+        h = h + F.linear(y.transpose(1, 2).reshape(b, t, d), attn.proj.weight, attn.proj.bias)
+        y = F.layer_norm(h, (d,), ln2.weight, ln2.bias, ln2.eps)
+        y = F.gelu(F.linear(y, ffn[0].weight, ffn[0].bias))
+        h = h + F.linear(y, ffn[3].weight, ffn[3].bias)
+    f = model.ln_f
+    return F.layer_norm(h, (d,), f.weight, f.bias, f.eps)
+
+
+def _columns(names: list[str], wanted: list[str], kind: str) -> list[int] | None:
+    """Column indices of ``wanted`` (cached per name lists), None when it is all of them."""
+    key = (tuple(names), tuple(wanted), kind)
+    hit = _COLUMNS.get(key)
+    if hit is None:
+        cols = select_columns(names, wanted, kind)
+        hit = _COLUMNS[key] = (None if cols == list(range(len(names))) else cols,)
+    return hit[0]
+
+
+_COLUMNS: dict[tuple, tuple[list[int] | None]] = {}
+
+
+def _distance_bias(model: Graphormer, dist: torch.Tensor) -> torch.Tensor:
+    """:meth:`Graphormer.distance_bias` (the same interpolation of the same table), with
+    both table rows of a step read by one gather."""
+    step, top = 0.01, 1.5 * model.cfg.gauss_max_m
+    table = model._distance_table(step, top, dist.device)  # cached until parameters change
+    hit = getattr(model, "_packed_pairs", None)
+    if hit is None or hit[0] is not table:
+        pairs = torch.cat([table[:-1], table[1:]], dim=1).contiguous()  # [T - 1, 2H]
+        model._packed_pairs = hit = (table, pairs)  # type: ignore[assignment]
+    pairs = hit[1]
+    u = (dist / step).clamp_(max=table.shape[0] - 2).flatten()
+    i0 = u.floor()
+    frac = (u - i0).unsqueeze_(-1)
+    both = pairs.index_select(0, i0.long())
+    h = table.shape[1]
+    out = both[:, :h] * (1 - frac) + both[:, h:] * frac
+    return out.view(*dist.shape, h)
+
+
+def _encode_rows(
+    model: Graphormer,
+    g: GraphData,
+    rows: _Rows,
+    x: torch.Tensor,
+    edge_bias: torch.Tensor,
+    label: torch.Tensor,
+    edges: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor] | None,
+) -> torch.Tensor:
+    """Node states [B, S, d] of one row batch. ``edges`` are (edge ids, row, slot of i, slot
+    of j) of the candidate edges with both ends in one row (None: the batch is the whole
+    graph in one row, every edge inside); ``x`` the standardised node features."""
+    cfg = model.cfg
+    idx = rows.idx
+    whole = edges is None
+    real = idx >= 0
+    padded = not whole and not bool(real.all())
+    safe = idx.clamp(min=0)
+    if whole:
+        pos = (g.pos - g.pos.mean(dim=0)).unsqueeze(0)
+        spd = g.spd.unsqueeze(0)
+    else:
+        pos = g.pos[safe]
+        if padded:
+            pos = pos * real.unsqueeze(-1)
+        pos = pos - pos.sum(1, keepdim=True) / real.sum(1, keepdim=True).unsqueeze(-1)
+        spd = g.spd[safe.unsqueeze(-1), safe.unsqueeze(1)]
+    bias = F.embedding(spd.long().clamp_(max=cfg.spd_max + 1), model.spd_bias.weight)
+    dist = torch.cdist(pos, pos, compute_mode="donot_use_mm_for_euclid_dist")
+    bias += _distance_bias(model, dist)  # [B, S, S, H]
+    if whole:
+        src, dst = g.edge_index
+        r = torch.zeros(2 * len(src), dtype=torch.long)
+        bias.index_put_(
+            (r, torch.cat([src, dst]), torch.cat([dst, src])),
+            torch.cat([edge_bias, edge_bias]),
+            accumulate=True,
+        )
+    elif len(edges[0]):
+        ids, r, si, sj = edges
+        eb = edge_bias[ids]
+        bias.index_put_(
+            (torch.cat([r, r]), torch.cat([si, sj]), torch.cat([sj, si])),
+            torch.cat([eb, eb]),
+            accumulate=True,
+        )
+    mask = bias.permute(0, 3, 1, 2)
+    blocked = None
+    if padded:
+        blocked = ~real[:, None, :].expand(-1, idx.shape[1], -1)
+    if rows.multi:
+        lab = label[safe]
+        apart = lab[:, :, None] != lab[:, None, :]
+        blocked = apart if blocked is None else blocked | apart
+    if blocked is not None:
+        mask = mask.masked_fill(blocked[:, None], float("-inf"))
+    else:
+        mask = mask.contiguous()
+    deg = g.degree.clamp(0, cfg.max_degree) if whole else g.degree[safe].clamp(0, cfg.max_degree)
+    h = model.node_in(x if whole else x[safe]) + F.embedding(deg, model.centrality.weight)
+    return _layers(model, h.view(idx.shape[0], idx.shape[1], -1), mask)
+
+
+def edge_head(model: Graphormer, h: torch.Tensor, g: GraphData, enc: torch.Tensor) -> torch.Tensor:
+    """Edge logits from node states [N, d] and the cached per-edge ``enc`` (the eager
+    ``edge_head``'s blocks, summed in a different order)."""
+    k = model.cfg.head_dim
+    hp = model.node_proj(h)  # [N, k]
+    w_i, w_j, w_ij = model.head_in.weight.split(k, dim=1)
+    a, b = hp @ w_i.T, hp @ w_j.T
+    out = model.head_out[2]
+    src, dst = g.edge_index[0], g.edge_index[1]
+    logits = []
+    for lo in range(0, max(g.num_edges, 1), EDGE_CHUNK):
+        s, t = src[lo : lo + EDGE_CHUNK], dst[lo : lo + EDGE_CHUNK]
+        z = torch.addmm(enc[lo : lo + EDGE_CHUNK], hp[s] * hp[t], w_ij.T)
+        z += a[s]
+        z += b[t]
+        logits.append(F.linear(z.relu_(), out.weight, out.bias).squeeze(-1))
+    return torch.cat(logits)
+
+
+def node_states(
+    model: Graphormer, g: GraphData, cache: EdgeCache, max_nodes: int
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Node states [N, d] of the clusters up to ``max_nodes`` nodes, and the node indices
+    of bigger clusters (left to the caller's tiles; their rows here are zero)."""
+    cfg = model.cfg
+    n = g.num_nodes
+    ni = _columns(g.node_feature_names, cfg.node_features, "node")
+    x = model.node_norm(g.x if ni is None else g.x[:, ni])
+    label = proximity_clusters(g)
+    if n <= max_nodes:  # a room: one row, every node, the cluster mask if it has several
+        multi = bool((label != label[0]).any()) if n else False
+        if n == 0:
+            return x.new_zeros(0, cfg.d_model), torch.zeros(0, dtype=torch.long)
+        rows = _Rows(torch.arange(n).unsqueeze(0), multi)
+        return _encode_rows(model, g, rows, x, cache.bias, label, None)[0], label[:0]
+    h = x.new_zeros(n, cfg.d_model)
+    layout, big = _row_layout(label, max_nodes)
+    src, dst = g.edge_index
+    inner = label[src] == label[dst]  # a row holds whole clusters: same cluster, same row
+    row_of = torch.full((n,), -1, dtype=torch.long)
+    slot_of = torch.zeros(n, dtype=torch.long)
+    batch_of = torch.full((n,), -1, dtype=torch.long)
+    spans = []
+    for k, rows in enumerate(layout):
+        r, s = torch.nonzero(rows.idx >= 0, as_tuple=True)
+        nodes = rows.idx[r, s]
+        row_of[nodes], slot_of[nodes], batch_of[nodes] = r, s, k
+        spans.append((r, s, nodes))
+    eb = torch.where(inner, batch_of[src], -1)
+    order = torch.argsort(eb, stable=True)
+    counts = torch.bincount(eb + 1, minlength=len(layout) + 1).tolist()
+    per = torch.split(order, counts)[1:]
+    for rows, (r, s, nodes), ids in zip(layout, spans, per, strict=True):
+        edges = (ids, row_of[src[ids]], slot_of[src[ids]], slot_of[dst[ids]])
+        hs = _encode_rows(model, g, rows, x, cache.bias, label, edges)
+        h[nodes] = hs[r, s]
+    return h, big
+
+
+def edge_columns(model: Graphormer, g: GraphData) -> torch.Tensor:
+    """The model's edge-feature columns of ``g``, float32 (no copy when they are all)."""
+    ei = _columns(g.edge_feature_names, model.cfg.edge_features, "edge")
+    attr = g.edge_attr if ei is None else g.edge_attr[:, ei]
+    return attr.float()
