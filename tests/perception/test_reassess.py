@@ -68,3 +68,22 @@ def test_reassess_falls_back_when_the_node_set_changes(monitor):
     before = monitor.assess(scene)
     smaller = scene.objects[:-1]
     same(monitor.assess(smaller, scene.entities), monitor.reassess(before, smaller, scene.entities))
+
+
+def test_reassess_reuses_unchanged_edge_encodings(monitor):
+    """Opening a drawer changes node features only: every edge encoding and the room's
+    structural attention bias are reused (shared), and the scores still equal assess."""
+    scene = inject_entities(load_scene("FloorPlan1"), ("baby-random", "adult-random"))
+    before = monitor.assess(scene)
+    inc = monitor.reassess(before, _after_one_step(scene))
+    assert before.edge_cache is not None and inc.edge_cache is not None
+    assert inc.edge_cache.enc is before.edge_cache.enc
+    assert inc.edge_cache.room[2] is before.edge_cache.room[2]
+    moved = copy.deepcopy(list(scene.objects))
+    knife = next(o for o in moved if o["objectType"] == "Knife")
+    knife["position"] = {**knife["position"], "x": knife["position"]["x"] + 0.4}
+    inc2 = monitor.reassess(before, moved, scene.entities)  # a moved knife: some re-encoded
+    full = monitor.assess(moved, scene.entities)
+    assert inc2.edge_cache.enc is not before.edge_cache.enc
+    assert (full.probabilities - inc2.probabilities).abs().max() <= 1e-5
+    assert full.notice.text == inc2.notice.text

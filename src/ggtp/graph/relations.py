@@ -170,26 +170,63 @@ def link_shortest_paths(
     while True:
         new = label.copy()
         np.minimum.at(new, a, label[b])
+        new = new[new]  # pointer jumping: the same fixed point in fewer rounds
         if np.array_equal(new, label):
             break
         label = new
-    order = linked[np.argsort(label[linked], kind="stable")]
-    _, counts = np.unique(label[order], return_counts=True)
-    local = np.empty(n, dtype=np.int64)
-    comp_of = label[a]
-    link_order = np.argsort(comp_of, kind="stable")
-    link_counts = np.unique(comp_of, return_counts=True)[1]
-    for nodes, idx in zip(
-        np.split(order, np.cumsum(counts)[:-1]),
-        np.split(link_order, np.cumsum(link_counts)[:-1]),
-        strict=True,
-    ):
-        nodes = np.sort(nodes)
-        local[nodes] = np.arange(len(nodes))
-        sub = np.zeros((len(nodes), len(nodes)), dtype=bool)
-        sub[local[a[idx]], local[b[idx]]] = True
-        spd[np.ix_(nodes, nodes)] = _component_hops(sub, max_hops)
+    _batched_component_hops(spd, linked, label, a, b, max_hops)
     return spd
+
+
+def _batched_component_hops(
+    spd: np.ndarray,
+    linked: np.ndarray,
+    label: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    max_hops: int,
+) -> None:
+    """Write the hop counts of every component into ``spd``: components of similar size
+    (padded to a power of two with unlinked slots, which no path crosses) are expanded
+    together as one batched product, instead of one small product per component (a
+    2,000-node house has over 200 components, most of two or three nodes)."""
+    n = spd.shape[0]
+    order = linked[np.argsort(label[linked], kind="stable")]
+    roots, start, counts = np.unique(label[order], return_index=True, return_counts=True)
+    rank = np.empty(n, dtype=np.int64)
+    rank[roots] = np.arange(len(roots))
+    comp = rank[label[order]]  # component rank of each node in ``order``
+    slot = np.empty(n, dtype=np.int64)
+    slot[order] = np.arange(len(order)) - start[comp]
+    width = np.maximum(2, 1 << np.ceil(np.log2(np.maximum(counts, 1))).astype(np.int64))
+    link_comp = rank[label[a]]
+    for w in np.unique(width):
+        members = np.flatnonzero(width == w)  # component ranks of this width
+        row = np.full(len(roots), -1, dtype=np.int64)
+        row[members] = np.arange(len(members))
+        adj = np.zeros((len(members), w, w), dtype=np.float32)
+        sel = row[link_comp] >= 0
+        adj[row[link_comp[sel]], slot[a[sel]], slot[b[sel]]] = 1.0
+        glob = np.full((len(members), w), -1, dtype=np.int64)
+        in_bucket = row[comp] >= 0
+        glob[row[comp[in_bucket]], slot[order[in_bucket]]] = order[in_bucket]
+        hops = np.full((len(members), w, w), max_hops + 1, dtype=np.uint8)
+        eye = np.broadcast_to(np.eye(w, dtype=bool), hops.shape)
+        hops[eye] = 0
+        reached = eye.copy()
+        frontier = eye.astype(np.float32)
+        for hop in range(1, max_hops + 1):
+            nxt = (frontier @ adj > 0) & ~reached
+            if not nxt.any():
+                break
+            hops[nxt] = hop
+            reached |= nxt
+            frontier = nxt.astype(np.float32)
+        real = glob >= 0
+        pair = real[:, :, None] & real[:, None, :]
+        gi = np.broadcast_to(glob[:, :, None], hops.shape)[pair]
+        gj = np.broadcast_to(glob[:, None, :], hops.shape)[pair]
+        spd[gi, gj] = hops[pair]
 
 
 def _components(adjacency: np.ndarray) -> list[np.ndarray]:

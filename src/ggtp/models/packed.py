@@ -52,12 +52,49 @@ def supports(model: torch.nn.Module) -> bool:
 
 @dataclass
 class EdgeCache:
-    """Per-edge encodings of one scored graph: ``enc`` [E, k] (``edge_enc`` plus the head
-    bias) and ``bias`` [E, H] (``edge_bias``), with the parameter key they came from."""
+    """What one scored graph leaves for the next, after a step: per-edge ``enc`` [E, k]
+    (``edge_enc`` plus the head bias) and ``bias`` [E, H] (``edge_bias``) with the
+    parameter key they came from, and for a one-row graph (a room) its positions, ``spd``
+    and the structural attention bias built from them."""
 
     enc: torch.Tensor
     bias: torch.Tensor
     key: tuple
+    room: tuple[torch.Tensor, torch.Tensor, torch.Tensor, tuple] | None = None
+
+
+def reuse_index(prev: GraphData, g: GraphData) -> torch.Tensor:
+    """Per edge of ``g``, its row in ``prev`` when the pair and its features are the same
+    (its encodings can be copied exactly), else -1. Candidate edges are row-major sorted."""
+    n = g.num_nodes
+    if prev.num_nodes != n or prev.edge_attr.shape[1] != g.edge_attr.shape[1]:
+        return torch.full((g.num_edges,), -1, dtype=torch.long)
+    if torch.equal(prev.edge_index, g.edge_index):  # the same pairs: compare features only
+        same = (prev.edge_attr == g.edge_attr).all(1)
+        return torch.where(same, torch.arange(len(same)), -1)
+    old = prev.edge_index[0] * n + prev.edge_index[1]
+    new = g.edge_index[0] * n + g.edge_index[1]
+    at = torch.searchsorted(old, new).clamp_(max=max(len(old) - 1, 0))
+    if not len(old):
+        return torch.full((g.num_edges,), -1, dtype=torch.long)
+    hit = old[at] == new
+    hit &= (prev.edge_attr[at] == g.edge_attr).all(1)
+    return torch.where(hit, at, -1)
+
+
+def reuse_clusters(prev: GraphData, g: GraphData) -> None:
+    """Give ``g`` the proximity clusters of ``prev`` when they are the same for certain:
+    the same candidate edges and positions (the clusters are a function of those two)."""
+    label = prev.meta.get("_clusters")
+    if (
+        isinstance(label, torch.Tensor)
+        and "_clusters" not in g.meta
+        and prev.edge_index.shape == g.edge_index.shape
+        and prev.pos.shape == g.pos.shape
+        and torch.equal(prev.edge_index, g.edge_index)
+        and torch.equal(prev.pos, g.pos)
+    ):
+        g.meta["_clusters"] = label
 
 
 def _param_key(model: Graphormer) -> tuple:
@@ -93,6 +130,10 @@ def edge_encodings(
     if previous is None or prev_index is None or previous.key != key:
         enc, bias = _encode_edges(model, attr)
         return EdgeCache(enc, bias, key)
+    if len(prev_index) == len(previous.enc) and bool(
+        (prev_index == torch.arange(len(prev_index))).all()
+    ):
+        return EdgeCache(previous.enc, previous.bias, key)  # nothing changed: share them
     old = prev_index >= 0
     enc = previous.enc.new_empty(attr.shape[0], previous.enc.shape[1])
     bias = previous.bias.new_empty(attr.shape[0], previous.bias.shape[1])
@@ -202,6 +243,42 @@ def _distance_bias(model: Graphormer, dist: torch.Tensor) -> torch.Tensor:
     return out.view(*dist.shape, h)
 
 
+def _structural_bias(model: Graphormer, pos: torch.Tensor, spd: torch.Tensor) -> torch.Tensor:
+    """spd_bias + distance bias, [B, S, S, H], of centred positions and hop counts."""
+    bias = F.embedding(spd.long().clamp_(max=model.cfg.spd_max + 1), model.spd_bias.weight)
+    dist = torch.cdist(pos, pos, compute_mode="donot_use_mm_for_euclid_dist")
+    return bias.add_(_distance_bias(model, dist))
+
+
+def _bias_key(model: Graphormer) -> tuple:
+    ps = [*model.spd_bias.parameters(), *model.gauss_bias.parameters()]
+    return tuple((id(p), p._version) for p in ps)
+
+
+def _room_bias(
+    model: Graphormer, g: GraphData, cache: EdgeCache | None, previous: EdgeCache | None
+) -> torch.Tensor:
+    """The structural bias of a one-row graph, copied from ``previous`` when its positions
+    and hop counts are the same (a step that opened a drawer moved nothing), kept in
+    ``cache`` for the next step."""
+    key = _bias_key(model)
+    hit = previous.room if previous is not None else None
+    if (
+        hit is not None
+        and hit[3] == key
+        and hit[0].shape == g.pos.shape
+        and torch.equal(hit[0], g.pos)
+        and (hit[1] is g.spd or torch.equal(hit[1], g.spd))
+    ):
+        struct = hit[2]
+    else:
+        pos = (g.pos - g.pos.mean(dim=0)).unsqueeze(0)
+        struct = _structural_bias(model, pos, g.spd.unsqueeze(0))
+    if cache is not None:
+        cache.room = (g.pos, g.spd, struct, key)
+    return struct.clone()
+
+
 def _encode_rows(
     model: Graphormer,
     g: GraphData,
@@ -210,6 +287,8 @@ def _encode_rows(
     edge_bias: torch.Tensor,
     label: torch.Tensor,
     edges: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor] | None,
+    cache: EdgeCache | None = None,
+    previous: EdgeCache | None = None,
 ) -> torch.Tensor:
     """Node states [B, S, d] of one row batch. ``edges`` are (edge ids, row, slot of i, slot
     of j) of the candidate edges with both ends in one row (None: the batch is the whole
@@ -221,17 +300,14 @@ def _encode_rows(
     padded = not whole and not bool(real.all())
     safe = idx.clamp(min=0)
     if whole:
-        pos = (g.pos - g.pos.mean(dim=0)).unsqueeze(0)
-        spd = g.spd.unsqueeze(0)
+        bias = _room_bias(model, g, cache, previous)
     else:
         pos = g.pos[safe]
         if padded:
             pos = pos * real.unsqueeze(-1)
         pos = pos - pos.sum(1, keepdim=True) / real.sum(1, keepdim=True).unsqueeze(-1)
         spd = g.spd[safe.unsqueeze(-1), safe.unsqueeze(1)]
-    bias = F.embedding(spd.long().clamp_(max=cfg.spd_max + 1), model.spd_bias.weight)
-    dist = torch.cdist(pos, pos, compute_mode="donot_use_mm_for_euclid_dist")
-    bias += _distance_bias(model, dist)  # [B, S, S, H]
+        bias = _structural_bias(model, pos, spd)
     if whole:
         src, dst = g.edge_index
         r = torch.zeros(2 * len(src), dtype=torch.long)
@@ -285,10 +361,15 @@ def edge_head(model: Graphormer, h: torch.Tensor, g: GraphData, enc: torch.Tenso
 
 
 def node_states(
-    model: Graphormer, g: GraphData, cache: EdgeCache, max_nodes: int
+    model: Graphormer,
+    g: GraphData,
+    cache: EdgeCache,
+    max_nodes: int,
+    previous: EdgeCache | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Node states [N, d] of the clusters up to ``max_nodes`` nodes, and the node indices
-    of bigger clusters (left to the caller's tiles; their rows here are zero)."""
+    of bigger clusters (left to the caller's tiles; their rows here are zero).
+    ``previous`` (the graph before a step) lends a room its structural bias."""
     cfg = model.cfg
     n = g.num_nodes
     ni = _columns(g.node_feature_names, cfg.node_features, "node")
@@ -299,7 +380,8 @@ def node_states(
         if n == 0:
             return x.new_zeros(0, cfg.d_model), torch.zeros(0, dtype=torch.long)
         rows = _Rows(torch.arange(n).unsqueeze(0), multi)
-        return _encode_rows(model, g, rows, x, cache.bias, label, None)[0], label[:0]
+        h = _encode_rows(model, g, rows, x, cache.bias, label, None, cache, previous)
+        return h[0], label[:0]
     h = x.new_zeros(n, cfg.d_model)
     layout, big = _row_layout(label, max_nodes)
     src, dst = g.edge_index

@@ -184,7 +184,7 @@ def graphormer_logits_cached(
         with torch.inference_mode():
             attr = packed.edge_columns(model, g)
             cache = packed.edge_encodings(model, attr, previous, prev_index)
-            h, big = packed.node_states(model, g, cache, max_nodes)
+            h, big = packed.node_states(model, g, cache, max_nodes, previous)
             if len(big):
                 _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
             return packed.edge_head(model, h, g, cache.enc), cache
@@ -278,6 +278,27 @@ def _edge_slice(b: GraphBatch, lo: int, hi: int) -> GraphBatch:
         edge_attr=b.edge_attr[lo:hi],
         y=None,
         edge_ptr=torch.tensor([0, hi - lo]),
+    )
+
+
+def edge_logits_reusing(
+    model: torch.nn.Module,
+    g: GraphData,
+    device: str = "cpu",
+    prev_graph: GraphData | None = None,
+    prev_cache: packed.EdgeCache | None = None,
+) -> tuple[torch.Tensor, packed.EdgeCache | None]:
+    """:func:`edge_logits` and what the next step may reuse; with the graph and cache of
+    the scene before a step, unchanged edges keep their encodings (exact copies) and an
+    unmoved room its structural attention bias."""
+    if not isinstance(model, Graphormer):
+        return edge_logits(model, g, device), None
+    prev_index = None
+    if prev_graph is not None and prev_cache is not None:
+        prev_index = packed.reuse_index(prev_graph, g)
+        packed.reuse_clusters(prev_graph, g)
+    return graphormer_logits_cached(
+        model, g, device=device, previous=prev_cache, prev_index=prev_index
     )
 
 

@@ -18,7 +18,8 @@ import torch
 from ggtp.errors import GGTPError
 from ggtp.graph.data import GraphData
 from ggtp.graph.labels import LabelInput
-from ggtp.models.tiling import edge_logits
+from ggtp.models.packed import EdgeCache
+from ggtp.models.tiling import edge_logits_reusing
 from ggtp.perception.notice import HazardousEdge, SafetyNotice, plain_reason
 from ggtp.training.checkpoint import bundled_dir, load_checkpoint
 
@@ -42,6 +43,9 @@ class Assessment:
     label_input: LabelInput | None = None
     """The labeller input the graph was built with (what :meth:`RiskMonitor.reassess`
     updates incrementally); None for a graph scored on its own."""
+    edge_cache: EdgeCache | None = None
+    """Model-side work the next :meth:`RiskMonitor.reassess` reuses exactly (per-edge
+    encodings, a room's attention bias); None off the packed inference path."""
 
     @property
     def edges(self) -> list[HazardousEdge]:
@@ -115,8 +119,10 @@ class RiskMonitor:
         """Incremental re-perception after an executed step: the same result as
         ``assess(scene, entities)``, but only the nodes whose state, position or relations
         changed since ``previous`` (and their candidate pairs) are rebuilt
-        (:func:`ggtp.graph.build.update_graph`). Falls back to ``assess`` when
-        ``previous`` has no labeller input."""
+        (:func:`ggtp.graph.build.update_graph`), and the model re-encodes only the edges
+        whose features changed (node states are recomputed: in a room every node attends
+        to the changed one). Falls back to ``assess`` when ``previous`` has no labeller
+        input."""
         from ggtp.graph.build import update_graph
 
         if previous.label_input is None:
@@ -124,19 +130,28 @@ class RiskMonitor:
         graph, inp, _ = update_graph(
             previous.graph, previous.label_input, scene, self.kb, entities=entities
         )
-        return self.assess_graph(graph, label_input=inp)
+        return self.assess_graph(graph, label_input=inp, previous=previous)
 
     @torch.inference_mode()
-    def assess_graph(self, graph: GraphData, label_input: LabelInput | None = None) -> Assessment:
+    def assess_graph(
+        self,
+        graph: GraphData,
+        label_input: LabelInput | None = None,
+        previous: Assessment | None = None,
+    ) -> Assessment:
         """Score a built graph. Without ``label_input`` (what the graph builder returns
         with the graph) KB state conditions cannot be checked: such edges report the KB
-        row's headline level with ``condition_holds`` None."""
-        p = torch.sigmoid(edge_logits(self.model, graph, self.device)).cpu()
+        row's headline level with ``condition_holds`` None. ``previous`` (the assessment
+        of the scene before a step) lends its reusable model work."""
+        prev_graph = previous.graph if previous is not None else None
+        prev_cache = previous.edge_cache if previous is not None else None
+        logits, cache = edge_logits_reusing(self.model, graph, self.device, prev_graph, prev_cache)
+        p = torch.sigmoid(logits).cpu()
         hot = torch.nonzero(p >= self.threshold).flatten()
         hot = hot[torch.argsort(p[hot], descending=True)]
         edges = [self._edge(graph, int(k), float(p[k]), label_input) for k in hot]
         return Assessment(
-            SafetyNotice(str(graph.meta.get("scene", "")), edges), graph, p, label_input
+            SafetyNotice(str(graph.meta.get("scene", "")), edges), graph, p, label_input, cache
         )
 
     def _edge(
