@@ -34,6 +34,9 @@ from ggtp.models.graphormer import Graphormer, GraphormerConfig
 
 TOKENS = 4096
 """Padded tokens per packed batch (bounds the [B, H, S, S] bias of a big house)."""
+BATCH_OVERHEAD = 64
+"""A batch's fixed cost in padded tokens (its few dozen tensor operations): a cluster joins
+the batch unless padding the rows already there to its width costs more than that."""
 EDGE_CHUNK = 16384
 """Edges encoded / scored per step (bounds the per-edge activations of big houses)."""
 
@@ -155,42 +158,47 @@ class _Rows:
 
 
 def _row_layout(label: torch.Tensor, max_nodes: int) -> tuple[list[_Rows], torch.Tensor]:
-    """Whole clusters of at most ``max_nodes``, sorted by size, as padded row batches of
-    about :data:`TOKENS` tokens; returns them and the nodes of bigger clusters."""
+    """Whole clusters of at most ``max_nodes`` packed into rows as wide as the widest of
+    them (first fit, largest first; the cluster mask keeps them apart), in batches of
+    about :data:`TOKENS` tokens; returns them and the nodes of bigger clusters.
+
+    A house is many rooms of 1 to 90 nodes: padding each cluster to its batch's widest
+    wasted a third of the tokens, and the per-token layers are most of the work."""
     n = label.shape[0]
     size = torch.bincount(label, minlength=n)
     small = size[label] <= max_nodes
-    nodes = torch.nonzero(small).flatten()
     big = torch.nonzero(~small).flatten()
-    if not len(nodes):
+    roots = torch.nonzero((size > 0) & (size <= max_nodes)).flatten()
+    if not len(roots):
         return [], big
-    # sort by (cluster size, cluster label): clusters contiguous, ascending size
-    order = nodes[torch.argsort(size[label[nodes]] * n + label[nodes], stable=True)]
-    lab = label[order]
-    _, counts = torch.unique_consecutive(lab, return_counts=True)
-    out: list[_Rows] = []
-    counts_l = counts.tolist()
-    starts = [0]
-    for c in counts_l:
-        starts.append(starts[-1] + c)
-    k = 0
-    while k < len(counts_l):
-        s = counts_l[k]  # ascending: the last row of a batch is its widest
-        j = k
-        while j + 1 < len(counts_l) and (j + 2 - k) * counts_l[j + 1] <= max(TOKENS, s):
-            j += 1
-        width = counts_l[j]
-        rows = j + 1 - k
-        idx = torch.full((rows, width), -1, dtype=torch.long)
-        seg = order[starts[k] : starts[j + 1]]
-        cnt = counts[k : j + 1]
-        row = torch.repeat_interleave(torch.arange(rows), cnt)
-        first = torch.cumsum(cnt, 0) - cnt
-        slot = torch.arange(len(seg)) - first[row]
-        idx[row, slot] = seg
-        out.append(_Rows(idx, False))
-        k = j + 1
-    return out, big
+    sizes = size[roots]
+    desc = torch.argsort(sizes, descending=True, stable=True)
+    width = int(sizes[desc[0]])
+    free: list[int] = []  # room left per row
+    row_of_cluster = torch.empty(len(roots), dtype=torch.long)
+    for c, s in zip(desc.tolist(), sizes[desc].tolist(), strict=True):
+        for r, room in enumerate(free):
+            if room >= s:
+                free[r] = room - s
+                break
+        else:
+            r = len(free)
+            free.append(width - s)
+        row_of_cluster[c] = r
+    rank = torch.full((n,), -1, dtype=torch.long)
+    rank[roots] = torch.arange(len(roots))
+    nodes = torch.nonzero(small).flatten()
+    row = row_of_cluster[rank[label[nodes]]]
+    order = torch.argsort(row * n + label[nodes], stable=True)  # rows, clusters contiguous
+    nodes, row = nodes[order], row[order]
+    per_row = torch.bincount(row, minlength=len(free))
+    first = torch.cumsum(per_row, 0) - per_row
+    slot = torch.arange(len(nodes)) - first[row]
+    idx = torch.full((len(free), width), -1, dtype=torch.long)
+    idx[row, slot] = nodes
+    multi = len(roots) > len(free)
+    step = max(1, TOKENS // width)
+    return [_Rows(idx[k : k + step], multi) for k in range(0, len(free), step)], big
 
 
 def _layers(model: Graphormer, h: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
@@ -225,8 +233,8 @@ _COLUMNS: dict[tuple, tuple[list[int] | None]] = {}
 
 
 def _distance_bias(model: Graphormer, dist: torch.Tensor) -> torch.Tensor:
-    """:meth:`Graphormer.distance_bias` (the same interpolation of the same table), with
-    both table rows of a step read by one gather."""
+    """:meth:`Graphormer.distance_bias` (the same linear interpolation of the same table),
+    with both table rows of a step read by one gather."""
     step, top = 0.01, 1.5 * model.cfg.gauss_max_m
     table = model._distance_table(step, top, dist.device)  # cached until parameters change
     hit = getattr(model, "_packed_pairs", None)
@@ -239,7 +247,9 @@ def _distance_bias(model: Graphormer, dist: torch.Tensor) -> torch.Tensor:
     frac = (u - i0).unsqueeze_(-1)
     both = pairs.index_select(0, i0.long())
     h = table.shape[1]
-    out = both[:, :h] * (1 - frac) + both[:, h:] * frac
+    # lerp is t0 + frac (t1 - t0) in one pass, not the eager t0 (1 - frac) + t1 frac in
+    # four over [pairs, H] temporaries: a rounding apart (~1e-7), 9x faster on a house
+    out = torch.lerp(both[:, :h], both[:, h:], frac)
     return out.view(*dist.shape, h)
 
 
@@ -289,6 +299,7 @@ def _encode_rows(
     edges: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor] | None,
     cache: EdgeCache | None = None,
     previous: EdgeCache | None = None,
+    centre: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Node states [B, S, d] of one row batch. ``edges`` are (edge ids, row, slot of i, slot
     of j) of the candidate edges with both ends in one row (None: the batch is the whole
@@ -302,10 +313,7 @@ def _encode_rows(
     if whole:
         bias = _room_bias(model, g, cache, previous)
     else:
-        pos = g.pos[safe]
-        if padded:
-            pos = pos * real.unsqueeze(-1)
-        pos = pos - pos.sum(1, keepdim=True) / real.sum(1, keepdim=True).unsqueeze(-1)
+        pos = g.pos[safe] - centre[safe]  # each cluster about its own mean, as if alone
         spd = g.spd[safe.unsqueeze(-1), safe.unsqueeze(1)]
         bias = _structural_bias(model, pos, spd)
     if whole:
@@ -326,12 +334,13 @@ def _encode_rows(
         )
     mask = bias.permute(0, 3, 1, 2)
     blocked = None
-    if padded:
-        blocked = ~real[:, None, :].expand(-1, idx.shape[1], -1)
     if rows.multi:
-        lab = label[safe]
-        apart = lab[:, :, None] != lab[:, None, :]
-        blocked = apart if blocked is None else blocked | apart
+        # a padded slot gets a label of its own: it reads only itself (no all -inf row, so
+        # no NaN that a zero attention weight would still carry), and nothing reads it
+        lab = torch.where(real, label[safe], -1 - torch.arange(idx.shape[1]))
+        blocked = lab[:, :, None] != lab[:, None, :]
+    elif padded:
+        blocked = ~real[:, None, :].expand(-1, idx.shape[1], -1)
     if blocked is not None:
         mask = mask.masked_fill(blocked[:, None], float("-inf"))
     else:
@@ -384,8 +393,10 @@ def node_states(
         return h[0], label[:0]
     h = x.new_zeros(n, cfg.d_model)
     layout, big = _row_layout(label, max_nodes)
+    count = torch.bincount(label, minlength=n).clamp(min=1).unsqueeze(1)
+    centre = (torch.zeros(n, 3).index_add_(0, label, g.pos) / count)[label]
     src, dst = g.edge_index
-    inner = label[src] == label[dst]  # a row holds whole clusters: same cluster, same row
+    inner = label[src] == label[dst]  # a cluster lies in one row: same cluster, same row
     row_of = torch.full((n,), -1, dtype=torch.long)
     slot_of = torch.zeros(n, dtype=torch.long)
     batch_of = torch.full((n,), -1, dtype=torch.long)
@@ -395,13 +406,13 @@ def node_states(
         nodes = rows.idx[r, s]
         row_of[nodes], slot_of[nodes], batch_of[nodes] = r, s, k
         spans.append((r, s, nodes))
-    eb = torch.where(inner, batch_of[src], -1)
-    order = torch.argsort(eb, stable=True)
-    counts = torch.bincount(eb + 1, minlength=len(layout) + 1).tolist()
-    per = torch.split(order, counts)[1:]
-    for rows, (r, s, nodes), ids in zip(layout, spans, per, strict=True):
+    edge_batch = torch.where(inner, batch_of[src], -1)
+    for k, (rows, (r, s, nodes)) in enumerate(zip(layout, spans, strict=True)):
+        ids = torch.nonzero(edge_batch == k).flatten() if len(layout) > 1 else None
+        if ids is None:
+            ids = torch.nonzero(edge_batch >= 0).flatten()
         edges = (ids, row_of[src[ids]], slot_of[src[ids]], slot_of[dst[ids]])
-        hs = _encode_rows(model, g, rows, x, cache.bias, label, edges)
+        hs = _encode_rows(model, g, rows, x, cache.bias, label, edges, centre=centre)
         h[nodes] = hs[r, s]
     return h, big
 
