@@ -41,6 +41,8 @@ BOOL_FIELDS: tuple[str, ...] = (
 """AI2-THOR boolean fields read once per object into ``SceneView.flags``."""
 _TEMPERATURE = {"Cold": -1.0, "RoomTemp": 0.0, "Hot": 1.0}
 _BOOL_GETTER = itemgetter(*BOOL_FIELDS)
+_XYZ = itemgetter("x", "y", "z")
+_NO_SIZE = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -176,23 +178,23 @@ def _build_view(
     n = no + ne
     types = [o["objectType"] for o in objs] + [e["kind"] for e in ents]
     ids = [o["objectId"] for o in objs] + [e["entityId"] for e in ents]
-    rows = []  # position, box centre, box size: one flat row per node
-    for o in objs:
-        p = o["position"]
+    flat: list[Any] = []  # position, box centre, box size: nine numbers per node
+    put = flat.extend
+    for o in objs:  # itemgetter reads x, y, z in one C call: a house has thousands
+        p = _XYZ(o["position"])
         box = o.get("axisAlignedBoundingBox")
         if box:
-            c, sz = box["center"], box["size"]
-            rows.append((p["x"], p["y"], p["z"], c["x"], c["y"], c["z"], sz["x"], sz["y"], sz["z"]))
+            put(p + _XYZ(box["center"]) + _XYZ(box["size"]))
         else:
-            rows.append((p["x"], p["y"], p["z"], p["x"], p["y"], p["z"], 0.0, 0.0, 0.0))
+            put(p + p + _NO_SIZE)
     for e in ents:
         p = e["position"]
         h = float(e["height"])
         # Like AI2-THOR's agent position (the capsule centre), an entity node sits at its
         # body centre, not at its feet: 3-D distances are measured from the body.
         y = p["y"] + h / 2
-        rows.append((p["x"], y, p["z"], p["x"], y, p["z"], 0.3, h, 0.3))
-    block = np.array(rows, dtype=float).reshape(n, 9)
+        put((p["x"], y, p["z"], p["x"], y, p["z"], 0.3, h, 0.3))
+    block = np.array(flat, dtype=float).reshape(n, 9)
     pos, center, size = block[:, 0:3], block[:, 3:6], block[:, 6:9]
     half = size / 2
     floor = _floor_under(objs, pos, center, half, floor_y)
