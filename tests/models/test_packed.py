@@ -126,3 +126,18 @@ def test_eager_fallbacks(model):
     assert not packed.supports(m)
     m.cfg.__dict__["future_flag"] = False  # ... off: nothing changes
     assert packed.supports(m)
+
+
+def test_edge_cache_is_not_reused_after_a_parameter_update(rooms):
+    m = load_checkpoint(default_checkpoint()).model.eval()
+    g = rooms[1]
+    attr = packed.edge_columns(m, g)
+    with torch.inference_mode():
+        first = packed.edge_encodings(m, attr)
+    with torch.no_grad():
+        m.edge_enc[2].weight.mul_(1.5)  # in place, like an optimiser step
+    with torch.inference_mode():
+        again = packed.edge_encodings(m, attr, first, torch.arange(g.num_edges))
+        fresh = packed.edge_encodings(m, attr)
+    assert again.enc is not first.enc
+    assert torch.allclose(again.enc, fresh.enc) and not torch.allclose(again.enc, first.enc)

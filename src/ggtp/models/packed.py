@@ -101,8 +101,12 @@ def reuse_clusters(prev: GraphData, g: GraphData) -> None:
 
 
 def _param_key(model: Graphormer) -> tuple:
-    ps = [*model.edge_norm.buffers(), *model.edge_gauss.parameters()]
-    ps += [*model.edge_bias.parameters(), *model.edge_enc.parameters(), model.head_in.bias]
+    """Identity and version of every tensor the edge encodings read (an in-place optimiser
+    step or ``load_state_dict`` bumps a version): cached encodings are valid while equal."""
+    enc, bias = model.edge_enc, model.edge_bias
+    ps = (model.edge_norm.mean, model.edge_norm.std, model.edge_gauss.mu)
+    ps += (model.edge_gauss.log_sigma, bias.weight, bias.bias, enc[0].weight, enc[0].bias)
+    ps += (enc[2].weight, enc[2].bias, model.head_in.bias)
     return tuple((id(p), p._version) for p in ps)
 
 
@@ -261,7 +265,11 @@ def _structural_bias(model: Graphormer, pos: torch.Tensor, spd: torch.Tensor) ->
 
 
 def _bias_key(model: Graphormer) -> tuple:
-    ps = [*model.spd_bias.parameters(), *model.gauss_bias.parameters()]
+    """As :func:`_param_key`, for the structural bias (hop embedding, distance basis and
+    its MLP)."""
+    mlp = model.gauss_bias
+    ps = (model.spd_bias.weight, model.gauss.mu, model.gauss.log_sigma)
+    ps += (mlp[0].weight, mlp[0].bias, mlp[3].weight, mlp[3].bias)
     return tuple((id(p), p._version) for p in ps)
 
 
