@@ -151,6 +151,17 @@ def candidate_pairs(view: SceneView, prune_radius: float | None) -> tuple[np.nda
     return flat // n, flat % n
 
 
+_HALF_OFFSETS = [
+    (dx, dy, dz)
+    for dx in (-1, 0, 1)
+    for dy in (-1, 0, 1)
+    for dz in (-1, 0, 1)
+    if (dx, dy, dz) >= (0, 0, 0)
+]
+"""The cell itself and the 13 neighbour offsets that are lexicographically positive:
+with their opposites they are all 26 (a positive offset raises the cell key)."""
+
+
 def _grid_neighbours(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Every pair (a < b) whose grid cells (side ``radius``, a hair larger so rounding at
     a cell border never loses a pair at exactly ``radius``) touch: a superset of the pairs
@@ -162,22 +173,24 @@ def _grid_neighbours(pos: np.ndarray, radius: float) -> tuple[np.ndarray, np.nda
     order = np.argsort(key, kind="stable")
     skey = key[order]
     src_all, dst_all = [], []
-    for dx in (-1, 0, 1):
-        for dy in (-1, 0, 1):
-            for dz in (-1, 0, 1):
-                nkey = key + (dx * dims[1] + dy) * dims[2] + dz
-                lo = np.searchsorted(skey, nkey, side="left")
-                hi = np.searchsorted(skey, nkey, side="right")
-                cnt = hi - lo
-                total = int(cnt.sum())
-                if not total:
-                    continue
-                src = np.repeat(np.arange(n), cnt)
-                start = np.repeat(lo - np.cumsum(cnt) + cnt, cnt)
-                dst = order[start + np.arange(total)]
-                m = src < dst
-                src_all.append(src[m])
-                dst_all.append(dst[m])
+    # A pair in two different cells is found once, from the cell with the smaller key
+    # (13 of the 26 neighbour offsets), a pair in one cell from its smaller index.
+    for dx, dy, dz in _HALF_OFFSETS:
+        nkey = key + (dx * dims[1] + dy) * dims[2] + dz
+        lo = np.searchsorted(skey, nkey, side="left")
+        hi = np.searchsorted(skey, nkey, side="right")
+        cnt = hi - lo
+        total = int(cnt.sum())
+        if not total:
+            continue
+        src = np.repeat(np.arange(n), cnt)
+        start = np.repeat(lo - np.cumsum(cnt) + cnt, cnt)
+        dst = order[start + np.arange(total)]
+        if (dx, dy, dz) == (0, 0, 0):
+            m = src < dst
+            src, dst = src[m], dst[m]
+        src_all.append(np.minimum(src, dst))
+        dst_all.append(np.maximum(src, dst))
     if not src_all:
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty.copy()
