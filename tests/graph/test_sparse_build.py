@@ -90,3 +90,30 @@ def test_link_shortest_paths_match_dense_on_random_graphs():
         adj = adj | adj.T
         a, b = np.nonzero(adj)
         assert np.array_equal(link_shortest_paths(n, a, b), shortest_paths(adj))
+
+
+def dense_floor_under(objs, pos, center, half):
+    floors = [k for k, o in enumerate(objs) if o.get("objectType") == "Floor"]
+    lo = center[floors][:, [0, 2]] - half[floors][:, [0, 2]]
+    hi = center[floors][:, [0, 2]] + half[floors][:, [0, 2]]
+    xz = pos[:, [0, 2]]
+    gap = np.maximum(np.maximum(lo[None] - xz[:, None], xz[:, None] - hi[None]), 0.0)
+    return (center[floors, 1] + half[floors, 1])[np.argmin(np.hypot(gap[..., 0], gap[..., 1]), 1)]
+
+
+def test_floor_under_equals_nearest_footprint_in_a_house():
+    """The inside-first floor lookup gives the nearest-footprint floor of the full [N, F]
+    distance pass, for nodes inside a room and nodes pushed outside every room."""
+    from ggtp.graph.view import _floor_under, as_scene_parts
+
+    objs, ents = synthetic_house(700, seed=2)
+    _, _, objs, _, floor_y = as_scene_parts(objs, ents)
+    v = build_view(objs)
+    center = np.c_[(v.box_min[:, 0] + v.box_max[:, 0]) / 2, v.pos[:, 1], v.box_min[:, 1]]
+    center[:, 2] = (v.box_min[:, 1] + v.box_max[:, 1]) / 2
+    half = v.size / 2
+    rng = np.random.default_rng(0)
+    for spread in (0.0, 4.0):  # as built, then many nodes off every floor
+        pos = v.pos + rng.normal(size=v.pos.shape) * spread
+        got = _floor_under(objs, pos, center, half, floor_y)
+        assert np.array_equal(got, dense_floor_under(objs, pos, center, half))

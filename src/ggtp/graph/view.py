@@ -142,8 +142,17 @@ def _floor_under(
     lo = center[floors][:, [0, 2]] - half[floors][:, [0, 2]]
     hi = center[floors][:, [0, 2]] + half[floors][:, [0, 2]]
     xz = pos[:, [0, 2]]
-    gap = np.maximum(np.maximum(lo[None] - xz[:, None], xz[:, None] - hi[None]), 0.0)
-    nearest = np.argmin(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
+    # Inside a footprint the gap is exactly 0, the least possible, so the first footprint
+    # that holds a node is its nearest; only nodes outside every footprint (few) need the
+    # distances, which keeps a 100-room house from an [N, F] float pass per axis.
+    inside = ((xz[:, None] >= lo[None]) & (xz[:, None] <= hi[None])).all(axis=2)
+    held = inside.any(axis=1)
+    nearest = np.argmax(inside, axis=1)
+    out = np.flatnonzero(~held)
+    if len(out):
+        p = xz[out]
+        gap = np.maximum(np.maximum(lo[None] - p[:, None], p[:, None] - hi[None]), 0.0)
+        nearest[out] = np.argmin(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
     tops = center[floors, 1] + half[floors, 1]
     return tops[nearest]
 
