@@ -74,9 +74,13 @@ class Relations:
     def pair_flags(self, i: np.ndarray, j: np.ndarray) -> list[np.ndarray]:
         """Per pair (i, j), whether it is an inside / on / controls relation either way."""
         out = []
+        q = np.asarray(i) * self.n + np.asarray(j)
         for p in (self.inside_pairs, self.on_pairs, self.controls_pairs):
-            keys = np.concatenate([p[:, 0] * self.n + p[:, 1], p[:, 1] * self.n + p[:, 0]])
-            out.append(np.isin(np.asarray(i) * self.n + np.asarray(j), keys))
+            keys = np.sort(np.concatenate([p[:, 0] * self.n + p[:, 1], p[:, 1] * self.n + p[:, 0]]))
+            # membership by binary search in the few relation keys: np.isin would sort all
+            # E pair keys with them (E is 100k in a big house)
+            at = np.searchsorted(keys, q).clip(max=max(len(keys) - 1, 0))
+            out.append(keys[at] == q if len(keys) else np.zeros(len(q), dtype=bool))
         return out
 
 
