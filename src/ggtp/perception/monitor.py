@@ -20,6 +20,7 @@ from ggtp.graph.data import GraphData
 from ggtp.graph.labels import LabelInput
 from ggtp.models.packed import EdgeCache
 from ggtp.models.tiling import edge_logits_reusing
+from ggtp.perception.gcpause import without_gc
 from ggtp.perception.notice import HazardousEdge, SafetyNotice, plain_reason
 from ggtp.training.checkpoint import bundled_dir, load_checkpoint
 
@@ -99,11 +100,13 @@ class RiskMonitor:
             kb = load_default_kb()
         self.kb = kb
 
+    @without_gc
     def build_graph(self, scene: Any, entities: Sequence[Any] | None = None) -> GraphData:
         from ggtp.graph.build import build_graph
 
         return build_graph(scene, self.kb, entities=entities)
 
+    @without_gc
     def assess(self, scene: Any, entities: Sequence[Any] | None = None) -> Assessment:
         """Hazardous edges of ``scene`` (a Scene or AI2-THOR object dicts) and the notice.
 
@@ -113,6 +116,7 @@ class RiskMonitor:
         graph, inp = build_graph_and_input(scene, self.kb, entities=entities)
         return self.assess_graph(graph, label_input=inp)
 
+    @without_gc
     def reassess(
         self, previous: Assessment, scene: Any, entities: Sequence[Any] | None = None
     ) -> Assessment:
@@ -132,6 +136,7 @@ class RiskMonitor:
         )
         return self.assess_graph(graph, label_input=inp, previous=previous)
 
+    @without_gc
     @torch.inference_mode()
     def assess_graph(
         self,
