@@ -87,3 +87,27 @@ def test_reassess_reuses_unchanged_edge_encodings(monitor):
     assert inc2.edge_cache.enc is not before.edge_cache.enc
     assert (full.probabilities - inc2.probabilities).abs().max() <= 1e-5
     assert full.notice.text == inc2.notice.text
+
+
+def test_a_step_in_one_room_of_a_house_attends_only_that_cluster_again(monitor):
+    """A drawer opened in a 500-node house: clusters whose inputs did not change keep
+    their node states (no cluster sees another), and the result equals a full assess."""
+    from ggtp.bench.latency import _house_after_one_step
+    from ggtp.models import packed
+    from ggtp.models.batch import proximity_clusters
+
+    objs, ents = synthetic_house(500, seed=3)
+    before = monitor.assess(objs, ents)
+    stepped = _house_after_one_step(objs)
+    inc = monitor.reassess(before, stepped, ents)
+    same(monitor.assess(stepped, ents), inc)
+    g, prev = inc.graph, before.graph
+    redo = packed._changed_clusters(
+        monitor.model,
+        g,
+        proximity_clusters(g),
+        before.edge_cache,
+        prev,
+        packed.reuse_index(prev, g),
+    )
+    assert redo is not None and 0 < int(redo.sum()) < g.num_nodes // 3

@@ -8,9 +8,11 @@ named by their approximate node count).
 
 Per scene: ``build_graph_ms`` (scene -> graph), ``notice_ms`` (model and notice on a built
 graph), ``total_ms`` (both, timed together), ``step_ms`` (re-perception after one executed
-step: a drawer or cabinet opened in the offline Controller, then the changed scene
-re-assessed incrementally by ``RiskMonitor.reassess`` from the assessment before the step:
-only changed nodes and their pairs are rebuilt, the model then scores the graph), ``cold_start_ms``
+step: a drawer or cabinet opened, in the offline Controller for a FloorPlan, by the same
+two fields in a house's object dicts, then the changed scene re-assessed incrementally by
+``RiskMonitor.reassess`` from the assessment before the step: only changed nodes and
+their pairs are rebuilt, only changed edges re-encoded, and in a house only the clusters
+whose inputs changed are attended again), ``cold_start_ms``
 (load the checkpoint and KB, then assess once) and, for houses, ``peak_mb`` (the process's
 resident-memory high-water mark while building and scoring, above its resident size
 before; Linux only, measured by resetting ``VmHWM`` through ``/proc/self/clear_refs``).
@@ -174,12 +176,11 @@ def bench_latency(
             "total_ms": total,
             "cold_start_ms": cold,
         }
-        if not house:
-            stepped = _after_one_step(scene)
-            before_step = monitor.assess(scene)
-            r["step_ms"], _ = _timed(
-                lambda s=stepped, b=before_step: monitor.reassess(b, s).notice.text, reps
-            )
+        stepped = _house_after_one_step(scene) if house else _after_one_step(scene)
+        before_step = monitor.assess(scene, ents)
+        r["step_ms"], _ = _timed(
+            lambda s=stepped, b=before_step, e=ents: monitor.reassess(b, s, e).notice.text, reps
+        )
         if house and before is not None and peak is not None:
             r["peak_mb"] = {"median": round(peak - before, 1), "p95": round(peak - before, 1)}
         results[name] = r
@@ -201,6 +202,18 @@ def _after_one_step(scene: Any) -> Any:
         ):
             break
     return c.to_scene()
+
+
+def _house_after_one_step(objects: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """A house's object dicts after one step: its first closed Drawer or Cabinet (any closed
+    openable otherwise) opened, as the offline Controller's OpenObject sets it (``isOpen``,
+    ``openness`` 1); the other dicts are shared, not copied."""
+    closed = [k for k, o in enumerate(objects) if o.get("openable") and not o.get("isOpen")]
+    closed.sort(key=lambda k: objects[k]["objectType"] not in ("Drawer", "Cabinet"))
+    out = list(objects)
+    if closed:
+        out[closed[0]] = {**objects[closed[0]], "isOpen": True, "openness": 1.0}
+    return out
 
 
 def _status_mb(field: str) -> float | None:

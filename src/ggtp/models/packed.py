@@ -64,6 +64,9 @@ class EdgeCache:
     bias: torch.Tensor
     key: tuple
     room: tuple[torch.Tensor, torch.Tensor, torch.Tensor, tuple] | None = None
+    states: tuple[torch.Tensor, torch.Tensor, tuple] | None = None
+    """A house's node states [N, d] with the cluster labels and parameter key they were
+    computed under: clusters whose inputs did not change keep theirs after a step."""
 
 
 def reuse_index(prev: GraphData, g: GraphData) -> torch.Tensor:
@@ -161,17 +164,25 @@ class _Rows:
     """Whether a row holds more than one proximity cluster (then the cluster mask)."""
 
 
-def _row_layout(label: torch.Tensor, max_nodes: int) -> tuple[list[_Rows], torch.Tensor]:
+def _row_layout(
+    label: torch.Tensor, max_nodes: int, keep: torch.Tensor | None = None
+) -> tuple[list[_Rows], torch.Tensor]:
     """Whole clusters of at most ``max_nodes`` packed into rows as wide as the widest of
     them (first fit, largest first; the cluster mask keeps them apart), in batches of
     about :data:`TOKENS` tokens; returns them and the nodes of bigger clusters.
 
     A house is many rooms of 1 to 90 nodes: padding each cluster to its batch's widest
-    wasted a third of the tokens, and the per-token layers are most of the work."""
+    wasted a third of the tokens, and the per-token layers are most of the work. With
+    ``keep`` (whole clusters), only those nodes are laid out."""
     n = label.shape[0]
     size = torch.bincount(label, minlength=n)
     small = size[label] <= max_nodes
     big = torch.nonzero(~small).flatten()
+    if keep is not None:
+        small &= keep
+        size = torch.where(
+            torch.zeros(n, dtype=torch.bool).index_fill_(0, label[keep], True), size, 0
+        )
     roots = torch.nonzero((size > 0) & (size <= max_nodes)).flatten()
     if not len(roots):
         return [], big
@@ -383,10 +394,14 @@ def node_states(
     cache: EdgeCache,
     max_nodes: int,
     previous: EdgeCache | None = None,
+    prev_graph: GraphData | None = None,
+    prev_index: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Node states [N, d] of the clusters up to ``max_nodes`` nodes, and the node indices
     of bigger clusters (left to the caller's tiles; their rows here are zero).
-    ``previous`` (the graph before a step) lends a room its structural bias."""
+    ``previous`` (the cache of ``prev_graph``, the graph before a step) lends a room its
+    structural bias, and a house the states of every cluster whose inputs are unchanged
+    (a node attends only within its cluster: nothing outside can change its state)."""
     cfg = model.cfg
     n = g.num_nodes
     ni = _columns(g.node_feature_names, cfg.node_features, "node")
@@ -400,7 +415,10 @@ def node_states(
         h = _encode_rows(model, g, rows, x, cache.bias, label, None, cache, previous)
         return h[0], label[:0]
     h = x.new_zeros(n, cfg.d_model)
-    layout, big = _row_layout(label, max_nodes)
+    redo = _changed_clusters(model, g, label, previous, prev_graph, prev_index)
+    if redo is not None:
+        h = previous.states[0].clone()  # type: ignore[union-attr]
+    layout, big = _row_layout(label, max_nodes, redo)
     count = torch.bincount(label, minlength=n).clamp(min=1).unsqueeze(1)
     centre = (torch.zeros(n, 3).index_add_(0, label, g.pos) / count)[label]
     src, dst = g.edge_index
@@ -423,6 +441,55 @@ def node_states(
         hs = _encode_rows(model, g, rows, x, cache.bias, label, edges, centre=centre)
         h[nodes] = hs[r, s]
     return h, big
+
+
+def _layer_key(model: Graphormer) -> tuple:
+    """Identity and version of every parameter node states depend on."""
+    return tuple((id(p), p._version) for p in model.parameters())
+
+
+def keep_states(model: Graphormer, g: GraphData, cache: EdgeCache, h: torch.Tensor) -> None:
+    """Remember a house's node states for the next step (see :func:`node_states`)."""
+    if g.num_nodes:
+        cache.states = (h, proximity_clusters(g), _layer_key(model))
+
+
+def _changed_clusters(
+    model: Graphormer,
+    g: GraphData,
+    label: torch.Tensor,
+    previous: EdgeCache | None,
+    prev: GraphData | None,
+    prev_index: torch.Tensor | None,
+) -> torch.Tensor | None:
+    """Per node, whether its cluster must be encoded again after a step (None: all).
+
+    A cluster keeps its states when its member set is the same and none of its nodes
+    changed features, position, degree or hop counts, or gained, lost or changed an edge.
+    Conservative: a node touched by any changed edge marks its cluster."""
+    if previous is None or previous.states is None or prev is None or prev_index is None:
+        return None
+    h, old_label, key = previous.states
+    n = g.num_nodes
+    if prev.num_nodes != n or key != _layer_key(model) or h.shape[0] != n:
+        return None
+    seed = (prev.x != g.x).any(1) | (prev.pos != g.pos).any(1) | (prev.degree != g.degree)
+    if not (prev.spd is g.spd or torch.equal(prev.spd, g.spd)):
+        seed |= (prev.spd != g.spd).any(1)
+    new = prev_index < 0
+    seed[g.edge_index[0, new]] = True
+    seed[g.edge_index[1, new]] = True
+    used = torch.zeros(prev.num_edges, dtype=torch.bool)
+    used[prev_index[~new]] = True
+    seed[prev.edge_index[0, ~used]] = True
+    seed[prev.edge_index[1, ~used]] = True
+    seed |= label != old_label
+    hit = torch.zeros(n, dtype=torch.bool)
+    hit[old_label[seed]] = True  # old clusters that lost or changed a node ...
+    seed |= hit[old_label]
+    redo = torch.zeros(n, dtype=torch.bool)
+    redo[label[seed]] = True  # ... and the new clusters all those nodes are in
+    return redo[label]
 
 
 def edge_columns(model: Graphormer, g: GraphData) -> torch.Tensor:

@@ -176,17 +176,23 @@ def graphormer_logits_cached(
     device: str = "cpu",
     previous: packed.EdgeCache | None = None,
     prev_index: torch.Tensor | None = None,
+    prev_graph: GraphData | None = None,
 ) -> tuple[torch.Tensor, packed.EdgeCache | None]:
     """:func:`graphormer_logits` plus the per-edge encodings (:class:`packed.EdgeCache`,
-    None off the packed path); ``previous`` and ``prev_index`` reuse those of the graph
-    before a step for every edge whose features are unchanged."""
+    None off the packed path); ``previous``, ``prev_index`` and ``prev_graph`` (the graph
+    before a step) reuse its encodings for every edge whose features are unchanged and,
+    on a house, the node states of every cluster whose inputs are unchanged."""
     if packed.supports(model) and str(device) == "cpu":
         with torch.inference_mode():
             attr = packed.edge_columns(model, g)
             cache = packed.edge_encodings(model, attr, previous, prev_index)
-            h, big = packed.node_states(model, g, cache, max_nodes, previous)
+            h, big = packed.node_states(
+                model, g, cache, max_nodes, previous, prev_graph, prev_index
+            )
             if len(big):
                 _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
+            if g.num_nodes > max_nodes:
+                packed.keep_states(model, g, cache, h)
             return packed.edge_head(model, h, g, cache.enc), cache
     return _eager_logits(model, g, max_nodes, tile_m, halo_m, device), None
 
@@ -298,7 +304,7 @@ def edge_logits_reusing(
         prev_index = packed.reuse_index(prev_graph, g)
         packed.reuse_clusters(prev_graph, g)
     return graphormer_logits_cached(
-        model, g, device=device, previous=prev_cache, prev_index=prev_index
+        model, g, device=device, previous=prev_cache, prev_index=prev_index, prev_graph=prev_graph
     )
 
 
