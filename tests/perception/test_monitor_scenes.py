@@ -116,7 +116,8 @@ def test_bench_cli_json():
     assert set(res) == {"FloorPlan2", "house_150"}
     common = {"build_graph_ms", "notice_ms", "total_ms", "cold_start_ms"}
     assert set(res["FloorPlan2"]) == common | {"step_ms"}
-    assert set(res["house_150"]) <= common | {"peak_mb"} and common <= set(res["house_150"])
+    house = set(res["house_150"])
+    assert house <= common | {"step_ms", "peak_mb"} and common | {"step_ms"} <= house
     for v in res.values():
         for key, t in v.items():
             assert set(t) == {"median", "p95"} and t["median"] <= t["p95"]
