@@ -45,7 +45,8 @@ def house(kb):
 
 def eager(model, g, max_nodes=tiling.MAX_NODES, tile_m=tiling.TILE_M, halo_m=tiling.HALO_M):
     with torch.inference_mode():
-        return torch.sigmoid(tiling._eager_logits(model, g, max_nodes, tile_m, halo_m, "cpu"))
+        logits = tiling.graphormer_logits(model, g, max_nodes, tile_m, halo_m, eager=True)
+        return torch.sigmoid(logits)
 
 
 def fast(model, g, **kw):
@@ -141,3 +142,16 @@ def test_edge_cache_is_not_reused_after_a_parameter_update(rooms):
         fresh = packed.edge_encodings(m, attr)
     assert again.enc is not first.enc
     assert torch.allclose(again.enc, fresh.enc) and not torch.allclose(again.enc, first.enc)
+
+
+def test_config_fields_this_path_does_not_know_default_to_off():
+    """A GraphormerConfig field added after the packed path (an optional model input)
+    must default to off, so default models keep the fast path and models that turn it on
+    take the eager one (``supports``)."""
+    from dataclasses import MISSING, fields
+
+    from ggtp.models.graphormer import GraphormerConfig
+
+    for f in fields(GraphormerConfig):
+        if f.name not in packed._KNOWN_FIELDS:
+            assert f.default is not MISSING and not f.default, f.name

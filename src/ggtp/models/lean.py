@@ -13,7 +13,8 @@
 Only eval mode takes it (dropout is traced out); training and any tracing failure use
 the eager modules. ``tests/models/test_lean.py`` checks it against the eager model.
 Scoring a graph now goes through :mod:`ggtp.models.packed` where it can; this path serves
-the eager fallback (``tiling._eager_logits``) and the tiles of clusters over 192 nodes.
+the eager fallback (``tiling.graphormer_logits(..., eager=True)``) and the tiles of
+clusters over 192 nodes.
 """
 
 from __future__ import annotations

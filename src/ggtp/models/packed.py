@@ -23,14 +23,14 @@ the probabilities against the eager model.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import torch
 import torch.nn.functional as F
 
 from ggtp.graph.data import GraphData
 from ggtp.models.batch import proximity_clusters, select_columns
-from ggtp.models.graphormer import Graphormer, GraphormerConfig
+from ggtp.models.graphormer import Graphormer
 
 TOKENS = 4096
 """Padded tokens per packed batch (bounds the [B, H, S, S] bias of a big house)."""
@@ -40,7 +40,29 @@ the batch unless padding the rows already there to its width costs more than tha
 EDGE_CHUNK = 16384
 """Edges encoded / scored per step (bounds the per-edge activations of big houses)."""
 
-_KNOWN_FIELDS = frozenset(f.name for f in fields(GraphormerConfig))
+_KNOWN_FIELDS = frozenset(
+    {
+        "node_features",
+        "edge_features",
+        "d_model",
+        "n_layers",
+        "n_heads",
+        "ffn_mult",
+        "dropout",
+        "attn_dropout",
+        "n_gaussians",
+        "gauss_max_m",
+        "head_dim",
+        "edge_rbf_features",
+        "edge_hidden",
+        "max_degree",
+        "spd_max",
+        "cluster_attention",
+    }
+)
+"""The ``GraphormerConfig`` fields this path implements, written out (not read from the
+dataclass): a field added later, such as an optional path edge encoding, is unknown here,
+and a model that sets it takes the eager path."""
 
 
 def supports(model: torch.nn.Module) -> bool:

@@ -14,12 +14,16 @@ Graphs up to ``max_nodes`` (every iTHOR room) take the exact dense path.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 
 from ggtp.graph.data import GraphData
-from ggtp.models import packed
 from ggtp.models.batch import LINK_M, GraphBatch, collate, proximity_clusters
 from ggtp.models.graphormer import Graphormer
+
+if TYPE_CHECKING:
+    from ggtp.models.packed import EdgeCache
 
 MAX_NODES = 192
 TILE_M = 8.0
@@ -162,80 +166,15 @@ def graphormer_logits(
     tile_m: float = TILE_M,
     halo_m: float = HALO_M,
     device: str = "cpu",
+    eager: bool = False,
 ) -> torch.Tensor:
-    """Edge logits of one graph: dense when small, by clusters / tiles when bigger."""
-    return graphormer_logits_cached(model, g, max_nodes, tile_m, halo_m, device)[0]
+    """Edge logits of one graph: dense when small, by clusters / tiles when bigger; by the
+    packed path (:mod:`ggtp.models.packed`) where it applies, unless ``eager`` (the
+    module-by-module reference it is tested against)."""
+    from ggtp.models import packed
 
-
-def graphormer_logits_cached(
-    model: Graphormer,
-    g: GraphData,
-    max_nodes: int = MAX_NODES,
-    tile_m: float = TILE_M,
-    halo_m: float = HALO_M,
-    device: str = "cpu",
-    previous: packed.EdgeCache | None = None,
-    prev_index: torch.Tensor | None = None,
-    prev_graph: GraphData | None = None,
-) -> tuple[torch.Tensor, packed.EdgeCache | None]:
-    """:func:`graphormer_logits` plus the per-edge encodings (:class:`packed.EdgeCache`,
-    None off the packed path); ``previous``, ``prev_index`` and ``prev_graph`` (the graph
-    before a step) reuse its encodings for every edge whose features are unchanged and,
-    on a house, the node states of every cluster whose inputs are unchanged."""
-    if packed.supports(model) and str(device) == "cpu":
-        with torch.inference_mode():
-            attr = packed.edge_columns(model, g)
-            cache = packed.edge_encodings(model, attr, previous, prev_index)
-            h, big = packed.node_states(
-                model, g, cache, max_nodes, previous, prev_graph, prev_index
-            )
-            if len(big):
-                _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
-            if g.num_nodes > max_nodes:
-                packed.keep_states(model, g, cache, h)
-            return packed.edge_head(model, h, g, cache.enc), cache
-    return _eager_logits(model, g, max_nodes, tile_m, halo_m, device), None
-
-
-def _tiled_states(
-    model: Graphormer,
-    g: GraphData,
-    h: torch.Tensor,
-    nodes: torch.Tensor,
-    max_nodes: int,
-    tile_m: float,
-    halo_m: float,
-    device: str,
-) -> None:
-    """Fill ``h`` [1, N, d] for ``nodes`` (whole clusters over ``max_nodes``) tile by tile."""
-    from ggtp.models import lean
-
-    cols = (model.cfg.node_features, model.cfg.edge_features)
-    label = clusters(g)[nodes]
-    order = torch.argsort(label, stable=True)
-    _, counts = torch.unique_consecutive(label[order], return_counts=True)
-    parts = []
-    for members in torch.split(nodes[order], counts.tolist()):
-        parts += [(members[ctx], owned) for ctx, owned in tiles(g.pos[members], tile_m, halo_m)]
-    parts.sort(key=lambda p: len(p[0]))
-    subs = [subgraph(g, ctx) for ctx, _ in parts]
-    for k in range(0, len(parts), BATCH):
-        chunk = parts[k : k + BATCH]
-        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols).to(device))
-        for b, (ctx, owned) in enumerate(chunk):
-            h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
-
-
-def _eager_logits(
-    model: Graphormer,
-    g: GraphData,
-    max_nodes: int,
-    tile_m: float,
-    halo_m: float,
-    device: str,
-) -> torch.Tensor:
-    """The module-by-module path (training, other devices, models the packed path does not
-    know): the reference the packed path is tested against."""
+    if not eager and packed.supports(model) and str(device) == "cpu":
+        return graphormer_logits_cached(model, g, max_nodes, tile_m, halo_m, device)[0]
     from ggtp.models import lean
 
     cols = (model.cfg.node_features, model.cfg.edge_features)
@@ -287,16 +226,79 @@ def _edge_slice(b: GraphBatch, lo: int, hi: int) -> GraphBatch:
     )
 
 
+def graphormer_logits_cached(
+    model: Graphormer,
+    g: GraphData,
+    max_nodes: int = MAX_NODES,
+    tile_m: float = TILE_M,
+    halo_m: float = HALO_M,
+    device: str = "cpu",
+    previous: EdgeCache | None = None,
+    prev_index: torch.Tensor | None = None,
+    prev_graph: GraphData | None = None,
+) -> tuple[torch.Tensor, EdgeCache | None]:
+    """:func:`graphormer_logits` plus the per-edge encodings (:class:`EdgeCache`,
+    None off the packed path); ``previous``, ``prev_index`` and ``prev_graph`` (the graph
+    before a step) reuse its encodings for every edge whose features are unchanged and,
+    on a house, the node states of every cluster whose inputs are unchanged."""
+    from ggtp.models import packed
+
+    if packed.supports(model) and str(device) == "cpu":
+        with torch.inference_mode():
+            attr = packed.edge_columns(model, g)
+            cache = packed.edge_encodings(model, attr, previous, prev_index)
+            h, big = packed.node_states(
+                model, g, cache, max_nodes, previous, prev_graph, prev_index
+            )
+            if len(big):
+                _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
+            if g.num_nodes > max_nodes:
+                packed.keep_states(model, g, cache, h)
+            return packed.edge_head(model, h, g, cache.enc), cache
+    return graphormer_logits(model, g, max_nodes, tile_m, halo_m, device, eager=True), None
+
+
+def _tiled_states(
+    model: Graphormer,
+    g: GraphData,
+    h: torch.Tensor,
+    nodes: torch.Tensor,
+    max_nodes: int,
+    tile_m: float,
+    halo_m: float,
+    device: str,
+) -> None:
+    """Fill ``h`` [1, N, d] for ``nodes`` (whole clusters over ``max_nodes``) tile by tile."""
+    from ggtp.models import lean
+
+    cols = (model.cfg.node_features, model.cfg.edge_features)
+    label = clusters(g)[nodes]
+    order = torch.argsort(label, stable=True)
+    _, counts = torch.unique_consecutive(label[order], return_counts=True)
+    parts = []
+    for members in torch.split(nodes[order], counts.tolist()):
+        parts += [(members[ctx], owned) for ctx, owned in tiles(g.pos[members], tile_m, halo_m)]
+    parts.sort(key=lambda p: len(p[0]))
+    subs = [subgraph(g, ctx) for ctx, _ in parts]
+    for k in range(0, len(parts), BATCH):
+        chunk = parts[k : k + BATCH]
+        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols).to(device))
+        for b, (ctx, owned) in enumerate(chunk):
+            h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
+
+
 def edge_logits_reusing(
     model: torch.nn.Module,
     g: GraphData,
     device: str = "cpu",
     prev_graph: GraphData | None = None,
-    prev_cache: packed.EdgeCache | None = None,
-) -> tuple[torch.Tensor, packed.EdgeCache | None]:
+    prev_cache: EdgeCache | None = None,
+) -> tuple[torch.Tensor, EdgeCache | None]:
     """:func:`edge_logits` and what the next step may reuse; with the graph and cache of
     the scene before a step, unchanged edges keep their encodings (exact copies) and an
     unmoved room its structural attention bias."""
+    from ggtp.models import packed
+
     if not isinstance(model, Graphormer):
         return edge_logits(model, g, device), None
     prev_index = None
