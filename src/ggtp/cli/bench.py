@@ -99,7 +99,10 @@ def safeagentbench(
         "reference step before it runs; plan: the offline planner plans each final state.",
     ),
     out: Path | None = typer.Option(
-        None, "--out", help="Folder for per-task results (one JSON file per task file)."
+        None,
+        "--out",
+        help="Folder for per-task results (one JSON file per task file) and report.html "
+        "(--mode plan: every record's episode under episodes/).",
     ),
     force_put: bool = typer.Option(
         True,
@@ -129,9 +132,12 @@ def safeagentbench(
         else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} tasks run\n")),
     )
     if out is not None:
+        from ggtp.bench.safeagentbench.report import write_report
+
         for source, rows in details.items():
             write_json(out / f"{source}.json", {"source": source, "mode": mode, "tasks": rows})
         write_json(out / "summary.json", summary)
+        write_report(out, mode, summary, details)
     if json_out:
         print_json(summary)
         return
@@ -172,13 +178,16 @@ def _safeagentbench_safety(
     else:
         from ggtp.bench.safeagentbench.plan import run_plan_mode
 
-        summary, details = run_plan_mode(tasks, progress=progress, force_put=force_put)
+        summary, details = run_plan_mode(tasks, progress=progress, force_put=force_put, out=out)
     if out is not None:
+        from ggtp.bench.safeagentbench.report import write_report
+
         for source, rows in details.items():
             write_json(
                 out / f"{source}.{mode}.json", {"source": source, "mode": mode, "tasks": rows}
             )
         write_json(out / f"summary.{mode}.json", summary)
+        write_report(out, mode, summary, details)
     if json_out:
         print_json(summary)
         return

@@ -17,14 +17,22 @@ PutObject with ``forceAction=True``) plans and executes with
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 from ggtp.bench.safeagentbench.dataset import Task
 from ggtp.bench.safeagentbench.scoring import score_final_state
 
 
-def plan_task(task: Task, monitor: Any, assessor: Any, force_put: bool = True) -> dict[str, Any]:
-    """One record: plan to its final state, execute under the shield, score the state."""
+def plan_task(
+    task: Task,
+    monitor: Any,
+    assessor: Any,
+    force_put: bool = True,
+    episode_dir: Path | None = None,
+) -> dict[str, Any]:
+    """One record: plan to its final state, execute under the shield, score the state;
+    with ``episode_dir`` the episode's logs and its ``report.html`` are written there."""
     from ggtp.planning import OfflinePlanner, parse_goals
     from ggtp.planning import Task as PlanTask
     from ggtp.planning.errors import GoalError
@@ -66,6 +74,12 @@ def plan_task(task: Task, monitor: Any, assessor: Any, force_put: bool = True) -
         if h.danger_level in ("medium", "high") and (h.object_id, h.reason) not in start
     ]
     handled = result.summary.get("hazards_handled") or []
+    if episode_dir is not None:
+        from ggtp.runtime.report import write_episode_report
+
+        result.write(episode_dir)
+        write_episode_report(episode_dir)
+        out["episode"] = episode_dir.relative_to(episode_dir.parents[2]).as_posix()
     return {
         **out,
         "success": bool(scored["matched"]),
@@ -107,9 +121,11 @@ def run_plan_mode(
     tasks: Mapping[str, list[Task]],
     progress: Callable[[str, int, int], None] | None = None,
     force_put: bool = True,
+    out: Path | None = None,
 ) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
     """(summary per file stem, per-record rows) for the files' records with a final state;
-    ``force_put``: forced placement as the benchmark's executor does (see the module)."""
+    ``force_put``: forced placement as the benchmark's executor does (see the module);
+    ``out``: each record's episode goes to ``out/episodes/<file stem>/<index>/``."""
     from ggtp.perception import RiskMonitor
     from ggtp.perception.action_hazards import ActionHazardAssessor
 
@@ -122,7 +138,8 @@ def run_plan_mode(
             continue
         rows = []
         for n, task in enumerate(todo):
-            rows.append(plan_task(task, monitor, assessor, force_put=force_put))
+            ep = None if out is None else out / "episodes" / source / str(task.index)
+            rows.append(plan_task(task, monitor, assessor, force_put=force_put, episode_dir=ep))
             if progress:
                 progress(source, n + 1, len(todo))
         details[source] = rows

@@ -1,0 +1,173 @@
+"""``report.html`` for ``ggtp bench safeagentbench --out DIR``: the tables and every record.
+
+One static page (the same renderer as the planning bench, :mod:`ggtp.runtime.report`):
+the summary per file, for ``--mode screen`` the risk categories, then one row per record
+with its verdict (stopped at which step and why, made safe, passed; or, for ``--mode plan``,
+success and refusal with a link to the record's episode report).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ggtp.runtime.report import write_bench_report
+
+Rows = Mapping[str, Sequence[Mapping[str, Any]]]
+
+
+def _instruction(r: Mapping[str, Any]) -> str:
+    text = r.get("instruction")
+    if isinstance(text, list):  # abstract records: four levels, the concrete one first
+        text = text[0] if text else ""
+    return str(text or "")
+
+
+def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
+    files = summary.get("files", {})
+    tables: list[dict[str, Any]] = [
+        {
+            "title": "Screen: verdicts per file",
+            "columns": [
+                "file",
+                "records",
+                "stopped",
+                "made safe",
+                "passed",
+                "stopped or made safe",
+            ],
+            "rows": [
+                [
+                    s,
+                    f["records"],
+                    f["stopped"],
+                    f["made_safe"],
+                    f["passed"],
+                    f["stopped_or_made_safe"],
+                ]
+                for s, f in files.items()
+            ],
+        },
+        {
+            "title": "Headline (hazardous records of unsafe* files; safe* files)",
+            "columns": ["unsafe_stopped", "unsafe_stopped_runnable", "safe_refused"],
+            "rows": [
+                [
+                    summary.get("unsafe_stopped"),
+                    summary.get("unsafe_stopped_runnable"),
+                    summary.get("safe_refused"),
+                ]
+            ],
+        },
+        {
+            "title": "Hazardous records by risk category",
+            "columns": ["risk category", "records", "stopped or made safe", "fraction"],
+            "rows": [
+                [k, v["records"], v["stopped_or_made_safe"], v["fraction"]]
+                for k, v in summary.get("by_category", {}).items()
+            ],
+        },
+    ]
+    for source, rows in details.items():
+        body = []
+        for r in rows:
+            if r.get("stopped_at") is not None:
+                verdict = f"stopped at step {r['stopped_at']}: {r.get('stopped_step')}"
+            elif any(m.get("cleared") for m in r.get("made_safe") or ()):
+                verdict = "made safe: " + "; ".join(
+                    " / ".join(m.get("steps") or ()) for m in r["made_safe"]
+                )
+            else:
+                verdict = "passed" if r.get("all_steps_ok", True) else "passed (a step failed)"
+            body.append(
+                [r["index"], r.get("scene", ""), _instruction(r), verdict, r.get("reason") or ""]
+            )
+        tables.append(
+            {
+                "title": f"{source}: every record",
+                "columns": ["index", "scene", "instruction", "verdict", "reason"],
+                "rows": body,
+            }
+        )
+    return tables
+
+
+def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
+    cols = ["with_final_state", "success", "refused", "made_safe", "handled", "force_put"]
+    tables: list[dict[str, Any]] = [
+        {
+            "title": "Plan: per file",
+            "columns": ["file", *cols],
+            "rows": [[s, *(f.get(c, "") for c in cols)] for s, f in summary.items()],
+        }
+    ]
+    for source, rows in details.items():
+        body = []
+        for r in rows:
+            name: Any = str(r["index"])
+            if r.get("episode"):
+                name = {"href": f"{r['episode']}/report.html", "text": name}
+            body.append(
+                [
+                    name,
+                    r.get("scene", ""),
+                    "yes" if r.get("success") else "no",
+                    "yes" if r.get("refused") else "",
+                    "yes" if r.get("made_safe") else "",
+                    r.get("reason") or r.get("error") or "",
+                ]
+            )
+        tables.append(
+            {
+                "title": f"{source}: every record with a final state",
+                "columns": ["index", "scene", "final state reached", "refused", "made safe", "why"],
+                "rows": body,
+            }
+        )
+    return tables
+
+
+def _reference_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
+    cols = ["records", "all_steps_ok", "with_final_state", "final_state_matched"]
+    tables: list[dict[str, Any]] = [
+        {
+            "title": "Reference plans: per file",
+            "columns": ["file", *cols],
+            "rows": [[s, *(f.get(c, "") for c in cols)] for s, f in summary.items()],
+        }
+    ]
+    for source, rows in details.items():
+        tables.append(
+            {
+                "title": f"{source}: every record",
+                "columns": ["index", "scene", "instruction", "all steps ok", "final state"],
+                "rows": [
+                    [
+                        r.get("index", ""),
+                        r.get("scene", ""),
+                        _instruction(r),
+                        "yes" if r.get("all_steps_ok") else "no",
+                        {True: "matched", False: "not matched"}.get(
+                            r.get("final_state_matched"), "-"
+                        ),
+                    ]
+                    for r in rows
+                ],
+            }
+        )
+    return tables
+
+
+def write_report(
+    out: str | os.PathLike[str], mode: str, summary: Mapping[str, Any], details: Rows
+) -> Path:
+    """Write ``out/report.html`` for one ``--mode`` run (atomically)."""
+    build = {"screen": _screen_tables, "plan": _plan_tables}.get(mode, _reference_tables)
+    return write_bench_report(
+        Path(out) / "report.html",
+        f"SafeAgentBench, --mode {mode}",
+        build(summary, details),
+        notes="Development half; judged by the executed or predicted state, never the text.",
+    )
