@@ -23,9 +23,11 @@ OLD_EDGES='["distance","distance_h","dy","kb_level","kb_level_otherwise","risk_p
 # paper Graphormer: 32 Gaussians over 0-2.5 m, chosen on validation among 16/32 x 2.5/6 m
 PAPER_G="--epochs 30 --patience 8 -o n_gaussians=32 -o gauss_max_m=2.5 -o 'edge_features=$OLD_EDGES' --min-recall 0.99"
 PAPER_M="--epochs 30 --patience 8 -o n_gaussians=32 -o 'edge_features=$OLD_EDGES' --min-recall 0.99"
-# context/scene: every column (gap_h included) and its Gaussian expansion; 12 epochs
-CONTEXT="--epochs 12 --patience 4 -o 'edge_rbf_features=[\"distance\",\"distance_h\",\"gap_h\"]'"
-UNSEEN="--epochs 6 --patience 3 -o 'edge_features=$OLD_EDGES'"  # the shorter budget it had
+# context/scene: every column (gap_h included) and its Gaussian expansion; 30 epochs,
+# patience 6 (beat 12 epochs, patience 4, on validation for both models, round 3b)
+CONTEXT="--epochs 30 --patience 6 -o 'edge_rbf_features=[\"distance\",\"distance_h\",\"gap_h\"]'"
+# unseen-types: 20 epochs, patience 5 (beat 6 epochs, patience 3, on validation, round 3b)
+UNSEEN="--epochs 20 --patience 5 -o 'edge_features=$OLD_EDGES'"
 {
   for seed in 0 1 2; do
     for model in graphormer pairwise_mlp; do
@@ -37,8 +39,10 @@ UNSEEN="--epochs 6 --patience 3 -o 'edge_features=$OLD_EDGES'"  # the shorter bu
       echo "--protocol context --split unseen-types --model $model --seed $seed $UNSEEN --out $(out context unseen-types $model $seed)"
     done
   done
-  echo "--protocol paper --split scene --model ggtp_transformerconv --seed 0 --epochs 15 --patience 5 --min-recall 0.99 --out $(out paper scene ggtp_transformerconv 0)"
-  for split in scene unseen-types; do
-    echo "--protocol context --split $split --model ggtp_transformerconv --seed 0 --epochs 3 --patience 2 --out $(out context $split ggtp_transformerconv 0)"
+  for seed in 0 1 2; do
+    echo "--protocol paper --split scene --model ggtp_transformerconv --seed $seed --epochs 15 --patience 5 --min-recall 0.99 --out $(out paper scene ggtp_transformerconv $seed)"
+    for split in scene unseen-types; do
+      echo "--protocol context --split $split --model ggtp_transformerconv --seed $seed --epochs 3 --patience 2 --out $(out context $split ggtp_transformerconv $seed)"
+    done
   done
 } | xargs -P "$JOBS" -L 1 $GGTP train --json

@@ -25,6 +25,13 @@ def test_the_bundle_has_every_configuration():
             assert f"{split}/{model}" in names
 
 
+def test_every_bundled_configuration_has_three_seeds():
+    """Issue 12: ``ggtp eval risk`` averages over three seeds of every configuration."""
+    for folder in FOLDERS:
+        for name, seeds in load_seeds(folder).items():
+            assert [ck.card.get("seed") for ck in seeds] == [0, 1, 2], (folder, name)
+
+
 @pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_every_bundled_checkpoint_scores_a_real_graph(folder):
     torch.set_num_threads(1)
