@@ -82,7 +82,8 @@ def main(n: int) -> None:
     diff = float(np.abs(sess.run(None, feed)[0] - ref).max())
     t_ort = _time(lambda: sess.run(None, feed))
     print(
-        f"layer stack, N={n}: torch {t_torch:.3f} ms, onnxruntime {t_ort:.3f} ms, max |diff| {diff:.1e}"
+        f"layer stack, N={n}: torch {t_torch:.3f} ms, onnxruntime {t_ort:.3f} ms, "
+        f"max |diff| {diff:.1e}"
     )
 
 
