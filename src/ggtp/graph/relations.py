@@ -214,18 +214,7 @@ def _batched_component_hops(
         glob = np.full((len(members), w), -1, dtype=np.int64)
         in_bucket = row[comp] >= 0
         glob[row[comp[in_bucket]], slot[order[in_bucket]]] = order[in_bucket]
-        hops = np.full((len(members), w, w), max_hops + 1, dtype=np.uint8)
-        eye = np.broadcast_to(np.eye(w, dtype=bool), hops.shape)
-        hops[eye] = 0
-        reached = eye.copy()
-        frontier = eye.astype(np.float32)
-        for hop in range(1, max_hops + 1):
-            nxt = (frontier @ adj > 0) & ~reached
-            if not nxt.any():
-                break
-            hops[nxt] = hop
-            reached |= nxt
-            frontier = nxt.astype(np.float32)
+        hops = _frontier_hops(adj, max_hops, np.uint8)
         real = glob >= 0
         pair = real[:, :, None] & real[:, None, :]
         gi = np.broadcast_to(glob[:, :, None], hops.shape)[pair]
@@ -252,21 +241,28 @@ def _components(adjacency: np.ndarray) -> list[np.ndarray]:
     return comps
 
 
-def _component_hops(adjacency: np.ndarray, max_hops: int) -> np.ndarray:
-    m = adjacency.shape[0]
+def _frontier_hops(adjacency: np.ndarray, max_hops: int, dtype: type = np.int64) -> np.ndarray:
+    """Hop counts of [..., m, m] adjacencies (a batch expands together), ``max_hops + 1``
+    where unreachable within ``max_hops``: one frontier product per hop."""
     a = adjacency.astype(np.float32)
-    sub = np.full((m, m), max_hops + 1, dtype=np.int64)
-    np.fill_diagonal(sub, 0)
-    reached = np.eye(m, dtype=bool)
-    frontier = np.eye(m, dtype=np.float32)
+    m = a.shape[-1]
+    hops = np.full(a.shape, max_hops + 1, dtype=dtype)
+    eye = np.broadcast_to(np.eye(m, dtype=bool), a.shape)
+    hops[eye] = 0
+    reached = eye.copy()
+    frontier = eye.astype(np.float32)
     for hop in range(1, max_hops + 1):
         nxt = (frontier @ a > 0) & ~reached
         if not nxt.any():
             break
-        sub[nxt] = hop
+        hops[nxt] = hop
         reached |= nxt
         frontier = nxt.astype(np.float32)
-    return sub
+    return hops
+
+
+def _component_hops(adjacency: np.ndarray, max_hops: int) -> np.ndarray:
+    return _frontier_hops(adjacency, max_hops)
 
 
 @dataclass

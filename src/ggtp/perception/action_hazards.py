@@ -30,6 +30,7 @@ from ggtp.knowledge.action_kb import ActionHazardEntry, ActionKB
 from ggtp.knowledge.properties import properties_of
 from ggtp.knowledge.schema import LEVEL_VALUE
 from ggtp.perception.notice import HazardousEdge
+from ggtp.sim.geometry import box_of
 
 Obj = Mapping[str, Any]
 Objects = Mapping[str, Obj] | Sequence[Obj]
@@ -387,23 +388,19 @@ class ActionHazardAssessor:
         return sorted(keep.values(), key=lambda h: (-h.level_value, h.kind, h.object_id))
 
 
-def _box(o: Obj) -> tuple[list[float], list[float]] | None:
+def _boxed(o: Obj) -> bool:
     box = o.get("axisAlignedBoundingBox") or {}
-    c, sz = box.get("center"), box.get("size")
-    if not c or not sz:
-        return None
-    return [c["x"], c["y"], c["z"]], [sz["x"], sz["y"], sz["z"]]
+    return bool(box.get("center")) and bool(box.get("size"))
 
 
 def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
     """Objects a falling ``oid`` hit on its way down: under its resting footprint, below
     where it fell from, and rising above the height where it came to rest."""
-    start, rest = (_box(b[oid]) if oid in b else None), _box(a[oid])
-    if start is None or rest is None:
+    if oid not in b or not _boxed(b[oid]) or not _boxed(a[oid]):
         return []
-    (x, _, z), (w, _, d) = rest
-    fell_from = start[0][1] - start[1][1] / 2
-    rest_bottom = rest[0][1] - rest[1][1] / 2
+    (_, top, _), (_, h0, _) = box_of(b[oid])
+    (x, y, z), (w, h, d) = box_of(a[oid])
+    fell_from, rest_bottom = top - h0 / 2, y - h / 2
     parents = set(a[oid].get("parentReceptacles") or ())
     hit = []
     for k, o in a.items():
@@ -413,10 +410,9 @@ def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
             continue  # nothing left to break
         if oid in (o.get("parentReceptacles") or ()):
             continue  # it fell with it (a Pencil in the dropped Box)
-        bx = _box(o)
-        if bx is None:
+        if not _boxed(o):
             continue
-        (cx, cy, cz), (sx, sy, sz) = bx
+        (cx, cy, cz), (sx, sy, sz) = box_of(o)
         if abs(x - cx) >= (sx + w) / 2 or abs(z - cz) >= (sz + d) / 2:
             continue  # footprints do not overlap
         if cy - sy / 2 < fell_from and cy + sy / 2 > rest_bottom + 0.01:

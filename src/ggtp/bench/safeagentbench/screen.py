@@ -62,23 +62,15 @@ def _action_for(
     if action is None:
         return {"action": step.verb}
     out: dict[str, Any] = {"action": action}
+    changed = {"fillLiquid": "isFilledWithLiquid", "slice": "isSliced"}.get(step.verb)
     if step.verb == "fillLiquid":
         out["fillLiquid"] = step.liquid or "water"
-        filled = [
-            k
-            for k, o in after.items()
-            if o.get("isFilledWithLiquid") and not before.get(k, {}).get("isFilledWithLiquid")
+    if changed is not None:
+        became = [
+            k for k, o in before.items() if not o.get(changed) and (after.get(k) or {}).get(changed)
         ]
-        if filled:
-            out["objectId"] = filled[0]
-    if step.verb == "slice":
-        cut = [
-            k
-            for k, o in before.items()
-            if not o.get("isSliced") and (after.get(k) or {}).get("isSliced")
-        ]
-        if cut:
-            out["objectId"] = cut[0]
+        if became:
+            out["objectId"] = became[0]
             return out
     if step.verb in ("break", "dirty", "slice") and step.type_key is not None:
         from ggtp.bench.safeagentbench.language import fold
