@@ -88,14 +88,17 @@ def proximity_clusters(g: GraphData, link_m: float = LINK_M) -> torch.Tensor:
     if isinstance(cached, torch.Tensor) and cached.shape[0] == g.num_nodes:
         return cached
     src, dst = g.edge_index
-    near = (g.pos[src] - g.pos[dst]).norm(dim=-1) <= link_m
-    a, b = torch.cat([src[near], dst[near]]), torch.cat([dst[near], src[near]])
+    # index_select rather than pos[src]: the same rows, a fraction of the time on CPU
+    gap = g.pos.index_select(0, src) - g.pos.index_select(0, dst)
+    near = torch.nonzero(gap.norm(dim=-1) <= link_m).flatten()
+    s, d = src.index_select(0, near), dst.index_select(0, near)
+    a, b = torch.cat([s, d]), torch.cat([d, s])
     label = torch.arange(g.num_nodes)
     while True:
-        new = label.scatter_reduce(0, a, label[b], "amin", include_self=True)
+        new = label.scatter_reduce(0, a, label.index_select(0, b), "amin", include_self=True)
         # pointer jumping (a node takes its label's label, a smaller index in the same
         # component): the same fixed point, the component minimum, in fewer rounds
-        new = new[new]
+        new = new.index_select(0, new)
         if torch.equal(new, label):
             break
         label = new
