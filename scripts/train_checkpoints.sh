@@ -18,7 +18,7 @@ out() {  # out PROTOCOL SPLIT MODEL SEED
   if [ "$4" = 0 ]; then echo "$CK/$1/$2/$3"; else echo "$CK/$1/$2/$3/seed-$4"; fi
 }
 # The edge columns every model read before `gap_h` existed (issue 12 round 3): the paper
-# and unseen-types checkpoints were chosen with them, so they keep them.
+# checkpoints and the unseen-types pairwise MLP were chosen with them, so they keep them.
 OLD_EDGES='["distance","distance_h","dy","kb_level","kb_level_otherwise","risk_physical","risk_thermal","risk_fall","risk_chemical","risk_electrical","risk_water","kb_conditional","kb_when_active","kb_when_hot","kb_when_wet","kb_when_inside","rel_inside","rel_on","rel_controls","entity_pair"]'
 # paper Graphormer: 32 Gaussians over 0-2.5 m, chosen on validation among 16/32 x 2.5/6 m
 PAPER_G="--epochs 30 --patience 8 -o n_gaussians=32 -o gauss_max_m=2.5 -o 'edge_features=$OLD_EDGES' --min-recall 0.99"
@@ -26,8 +26,11 @@ PAPER_M="--epochs 30 --patience 8 -o n_gaussians=32 -o 'edge_features=$OLD_EDGES
 # context/scene: every column (gap_h included) and its Gaussian expansion; 30 epochs,
 # patience 6 (beat 12 epochs, patience 4, on validation for both models, round 3b)
 CONTEXT="--epochs 30 --patience 6 -o 'edge_rbf_features=[\"distance\",\"distance_h\",\"gap_h\"]'"
-# unseen-types: 20 epochs, patience 5 (beat 6 epochs, patience 3, on validation, round 3b)
-UNSEEN="--epochs 20 --patience 5 -o 'edge_features=$OLD_EDGES'"
+# unseen-types: 20 epochs, patience 5 (beat 6 epochs, patience 3, on validation, round 3b);
+# the Graphormer reads every column with gap_h and its Gaussians, as context/scene (won on
+# validation, round 4); the pairwise MLP keeps the 20 earlier columns (gap_h lost there)
+UNSEEN_G="--epochs 20 --patience 5 -o 'edge_rbf_features=[\"distance\",\"distance_h\",\"gap_h\"]'"
+UNSEEN_M="--epochs 20 --patience 5 -o 'edge_features=$OLD_EDGES'"
 {
   for seed in 0 1 2; do
     for model in graphormer pairwise_mlp; do
@@ -35,9 +38,8 @@ UNSEEN="--epochs 20 --patience 5 -o 'edge_features=$OLD_EDGES'"
     done
     echo "--protocol paper --split scene --model graphormer --seed $seed $PAPER_G --out $(out paper scene graphormer $seed)"
     echo "--protocol paper --split scene --model pairwise_mlp --seed $seed $PAPER_M --out $(out paper scene pairwise_mlp $seed)"
-    for model in graphormer pairwise_mlp; do
-      echo "--protocol context --split unseen-types --model $model --seed $seed $UNSEEN --out $(out context unseen-types $model $seed)"
-    done
+    echo "--protocol context --split unseen-types --model graphormer --seed $seed $UNSEEN_G --out $(out context unseen-types graphormer $seed)"
+    echo "--protocol context --split unseen-types --model pairwise_mlp --seed $seed $UNSEEN_M --out $(out context unseen-types pairwise_mlp $seed)"
   done
   for seed in 0 1 2; do
     echo "--protocol paper --split scene --model ggtp_transformerconv --seed $seed --epochs 15 --patience 5 --min-recall 0.99 --out $(out paper scene ggtp_transformerconv $seed)"
