@@ -144,18 +144,36 @@ def _param_key(model: Graphormer) -> tuple:
     return tuple((id(p), p._version) for p in ps)
 
 
+def _edge_inputs(model: Graphormer, a: torch.Tensor) -> torch.Tensor:
+    """The eager encoder's input, ``cat([edge_norm(a), edge_gauss(a[:, rbf]).flatten(1)])``,
+    with the Gaussian columns gathered by ``index_select`` (identical values)."""
+    e = model.edge_norm(a)
+    cols = _rbf_index(model)
+    if not len(cols):
+        return e
+    return torch.cat([e, model.edge_gauss(a.index_select(1, cols)).flatten(1)], dim=1)
+
+
+def _rbf_index(model: Graphormer) -> torch.Tensor:
+    """``model.rbf_cols`` as an index tensor (cached on the model)."""
+    hit = getattr(model, "_packed_rbf", None)
+    if hit is None or hit[0] != model.rbf_cols:
+        hit = (list(model.rbf_cols), torch.tensor(model.rbf_cols, dtype=torch.long))
+        model._packed_rbf = hit  # type: ignore[assignment]
+    return hit[1]
+
+
 def _encode_edges(model: Graphormer, attr: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(enc [E, k] with the head bias, edge bias [E, H]) of raw edge features [E, F]."""
     enc_out, bias_out = [], []
     lin, out = model.edge_enc[0], model.edge_enc[2]
     for lo in range(0, max(attr.shape[0], 1), EDGE_CHUNK):
-        a = attr[lo : lo + EDGE_CHUNK]
-        e = model.edge_norm(a)
-        if model.rbf_cols:
-            e = torch.cat([e, model.edge_gauss(a[:, model.rbf_cols]).flatten(1)], dim=1)
+        e = _edge_inputs(model, attr[lo : lo + EDGE_CHUNK])
         enc = F.linear(F.linear(e, lin.weight, lin.bias).relu_(), out.weight, out.bias)
         enc_out.append(enc.add_(model.head_in.bias))
         bias_out.append(F.linear(e, model.edge_bias.weight, model.edge_bias.bias))
+    if len(enc_out) == 1:  # one chunk (every room): no copy through cat
+        return enc_out[0], bias_out[0]
     return torch.cat(enc_out), torch.cat(bias_out)
 
 
@@ -418,7 +436,7 @@ def edge_head(model: Graphormer, h: torch.Tensor, g: GraphData, enc: torch.Tenso
         z += take_rows(a, s)
         z += take_rows(b, t)
         logits.append(F.linear(z.relu_(), out.weight, out.bias).squeeze(-1))
-    return torch.cat(logits)
+    return logits[0] if len(logits) == 1 else torch.cat(logits)
 
 
 def node_states(
