@@ -155,3 +155,10 @@ def test_config_fields_this_path_does_not_know_default_to_off():
     for f in fields(GraphormerConfig):
         if f.name not in packed._KNOWN_FIELDS:
             assert f.default is not MISSING and not f.default, f.name
+
+
+def test_take_rows_is_advanced_indexing_on_dim_0() -> None:
+    t = torch.randn(7, 3, 2)
+    for index in (torch.tensor([6, 0, 0, 3]), torch.tensor([[1, 2], [5, 5], [0, 6]])):
+        assert torch.equal(packed.take_rows(t, index), t[index])
+    assert packed.take_rows(t, torch.zeros(0, dtype=torch.long)).shape == (0, 3, 2)
