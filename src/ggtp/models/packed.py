@@ -430,8 +430,6 @@ def edge_head(model: Graphormer, h: torch.Tensor, g: GraphData, enc: torch.Tenso
     logits = []
     for lo in range(0, max(g.num_edges, 1), EDGE_CHUNK):
         s, t = src[lo : lo + EDGE_CHUNK], dst[lo : lo + EDGE_CHUNK]
-        # index_select, not hp[s]: the same rows, several times faster than advanced
-        # indexing on CPU (which goes through the general N-d index kernel)
         z = torch.addmm(enc[lo : lo + EDGE_CHUNK], take_rows(hp, s) * take_rows(hp, t), w_ij.T)
         z += take_rows(a, s)
         z += take_rows(b, t)
