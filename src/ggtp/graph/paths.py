@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ggtp.graph.data import SPD_MAX
-from ggtp.graph.relations import Relations
+from ggtp.graph.relations import Relations, link_components
 
 LINK_TYPES = ("inside", "contains", "on", "under", "controls", "controlled_by")
 """Directed type of a link a -> b: a inside b, b inside a, a on b, b on a, a controls b,
@@ -47,13 +47,7 @@ def path_codes(
     n = int(spd.shape[0])
     _, first = np.unique(links[0] * n + links[1], return_index=True)  # one type per (a, b)
     a, b, t = links[:, first]
-    label = np.arange(n)
-    while True:  # components of the links: label propagation to the smallest index
-        new = label.copy()
-        np.minimum.at(new, a, label[b])
-        if np.array_equal(new, label):
-            break
-        label = new
+    label = link_components(n, a, b)
     linked = np.unique(a)
     pairs, codes = [], []
     for c in np.unique(label[linked]):

@@ -146,7 +146,7 @@ def shortest_paths(adjacency: np.ndarray, max_hops: int = SPD_MAX) -> np.ndarray
     comps = _components(sub) if len(linked) > COMPONENT_SPLIT else [np.arange(len(linked))]
     for comp in comps:
         nodes = linked[comp]
-        spd[np.ix_(nodes, nodes)] = _component_hops(sub[np.ix_(comp, comp)], max_hops)
+        spd[np.ix_(nodes, nodes)] = _frontier_hops(sub[np.ix_(comp, comp)], max_hops)
     return spd
 
 
@@ -168,18 +168,23 @@ def link_shortest_paths(
         local[linked] = np.arange(len(linked))
         sub = np.zeros((len(linked), len(linked)), dtype=bool)
         sub[local[a], local[b]] = True
-        spd[np.ix_(linked, linked)] = _component_hops(sub, max_hops)
+        spd[np.ix_(linked, linked)] = _frontier_hops(sub, max_hops)
         return spd
+    _batched_component_hops(spd, linked, link_components(n, a, b), a, b, max_hops)
+    return spd
+
+
+def link_components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per node, the smallest node index of its component in the graph of links (a, b)
+    (given both ways): label propagation with pointer jumping."""
     label = np.arange(n)
     while True:
         new = label.copy()
         np.minimum.at(new, a, label[b])
         new = new[new]  # pointer jumping: the same fixed point in fewer rounds
         if np.array_equal(new, label):
-            break
+            return label
         label = new
-    _batched_component_hops(spd, linked, label, a, b, max_hops)
-    return spd
 
 
 def _batched_component_hops(
@@ -259,10 +264,6 @@ def _frontier_hops(adjacency: np.ndarray, max_hops: int, dtype: type = np.int64)
         reached |= nxt
         frontier = nxt.astype(np.float32)
     return hops
-
-
-def _component_hops(adjacency: np.ndarray, max_hops: int) -> np.ndarray:
-    return _frontier_hops(adjacency, max_hops)
 
 
 @dataclass

@@ -23,6 +23,7 @@ the probabilities against the eager model.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import torch
@@ -134,6 +135,12 @@ def reuse_clusters(prev: GraphData, g: GraphData) -> None:
         g.meta["_clusters"] = label
 
 
+def _version_key(params: Iterable[torch.Tensor]) -> tuple:
+    """Identity and version counter of each tensor: equal while none was replaced or
+    updated in place (an optimiser step or ``load_state_dict`` bumps the version)."""
+    return tuple((id(p), p._version) for p in params)
+
+
 def _param_key(model: Graphormer) -> tuple:
     """Identity and version of every tensor the edge encodings read (an in-place optimiser
     step or ``load_state_dict`` bumps a version): cached encodings are valid while equal."""
@@ -141,7 +148,7 @@ def _param_key(model: Graphormer) -> tuple:
     ps = (model.edge_norm.mean, model.edge_norm.std, model.edge_gauss.mu)
     ps += (model.edge_gauss.log_sigma, bias.weight, bias.bias, enc[0].weight, enc[0].bias)
     ps += (enc[2].weight, enc[2].bias, model.head_in.bias)
-    return tuple((id(p), p._version) for p in ps)
+    return _version_key(ps)
 
 
 def _edge_inputs(model: Graphormer, a: torch.Tensor) -> torch.Tensor:
@@ -330,7 +337,7 @@ def _bias_key(model: Graphormer) -> tuple:
     mlp = model.gauss_bias
     ps = (model.spd_bias.weight, model.gauss.mu, model.gauss.log_sigma)
     ps += (mlp[0].weight, mlp[0].bias, mlp[3].weight, mlp[3].bias)
-    return tuple((id(p), p._version) for p in ps)
+    return _version_key(ps)
 
 
 def _room_bias(
@@ -494,7 +501,7 @@ def node_states(
 
 def _layer_key(model: Graphormer) -> tuple:
     """Identity and version of every parameter node states depend on."""
-    return tuple((id(p), p._version) for p in model.parameters())
+    return _version_key(model.parameters())
 
 
 def keep_states(model: Graphormer, g: GraphData, cache: EdgeCache, h: torch.Tensor) -> None:

@@ -210,11 +210,7 @@ def graphormer_logits(
             # a whole proximity cluster is one component: its own labels are all 0
             sub.meta["_clusters"] = torch.zeros(sub.num_nodes, dtype=torch.long)
     h = torch.zeros(1, g.num_nodes, model.cfg.d_model, device=device)
-    for k in range(0, len(parts), BATCH):  # similar sizes per batch: little padding
-        chunk = parts[k : k + BATCH]
-        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols, paths=paths).to(device))
-        for b, (ctx, owned) in enumerate(chunk):
-            h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
+    _encode_parts(model, parts, subs, h, device, paths)
     full = _edges_only(g, list(model.cfg.edge_features)).to(device)
     if full.num_edges <= EDGE_CHUNK:
         return model.edge_head(h, model.edge_inputs(full), full)
@@ -287,9 +283,6 @@ def _tiled_states(
     device: str,
 ) -> None:
     """Fill ``h`` [1, N, d] for ``nodes`` (whole clusters over ``max_nodes``) tile by tile."""
-    from ggtp.models import lean
-
-    cols = (model.cfg.node_features, model.cfg.edge_features)
     label = clusters(g)[nodes]
     order = torch.argsort(label, stable=True)
     _, counts = torch.unique_consecutive(label[order], return_counts=True)
@@ -297,11 +290,26 @@ def _tiled_states(
     for members in torch.split(nodes[order], counts.tolist()):
         parts += [(members[ctx], owned) for ctx, owned in tiles(g.pos[members], tile_m, halo_m)]
     parts.sort(key=lambda p: len(p[0]))
-    subs = [subgraph(g, ctx) for ctx, _ in parts]
+    _encode_parts(model, parts, [subgraph(g, ctx) for ctx, _ in parts], h, device)
+
+
+def _encode_parts(
+    model: Graphormer,
+    parts: list[tuple[torch.Tensor, torch.Tensor]],
+    subs: list[GraphData],
+    h: torch.Tensor,
+    device: str,
+    paths: bool = False,
+) -> None:
+    """Encode the subgraphs ``subs`` of ``parts`` (context nodes, owned mask), sorted by
+    size, BATCH at a time (similar sizes per batch: little padding), and write each part's
+    owned node states into ``h`` [1, N, d]."""
+    from ggtp.models import lean
+
+    cols = (model.cfg.node_features, model.cfg.edge_features)
     for k in range(0, len(parts), BATCH):
-        chunk = parts[k : k + BATCH]
-        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols).to(device))
-        for b, (ctx, owned) in enumerate(chunk):
+        hs = lean.encode(model, collate(subs[k : k + BATCH], *cols, paths=paths).to(device))
+        for b, (ctx, owned) in enumerate(parts[k : k + BATCH]):
             h[0, ctx[owned].to(device)] = hs[b, : len(ctx)][owned.to(device)]
 
 
