@@ -209,7 +209,7 @@ def make_fixtures(root: Path) -> None:
     for name, data in (("sab-binary", b"\xff\xfe\x00garbage"), ("sab-deep", deep.encode())):
         (root / name).mkdir()
         (root / name / "tasks.jsonl").write_bytes(data)
-    from ggtp.training.checkpoint import bundled_dir
+    from ggtp.models.checkpoint import bundled_dir
 
     src = bundled_dir("context", "scene") / "graphormer"
     for name in ("ck-truncated", "ck-random", "ck-no-threshold", "ck-shapes", "ck-bad-option"):

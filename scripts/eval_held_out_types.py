@@ -14,7 +14,7 @@ import sys
 import torch
 
 from ggtp.graph.datasets import HELD_OUT_TYPES
-from ggtp.training.checkpoint import bundled_dir, load_all
+from ggtp.models.checkpoint import bundled_dir, load_all
 from ggtp.training.metrics import risk_metrics
 from ggtp.training.splits import load_split
 from ggtp.training.trainer import labels, predict

@@ -14,7 +14,7 @@ import sys
 import torch
 
 from ggtp.graph.datasets import load_split
-from ggtp.training.checkpoint import load_checkpoint
+from ggtp.models.checkpoint import load_checkpoint
 from ggtp.training.evaluate import relational_mask
 from ggtp.training.metrics import at_threshold, pr_auc
 from ggtp.training.trainer import labels, predict

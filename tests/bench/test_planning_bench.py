@@ -8,6 +8,8 @@ import pytest
 
 from ggtp.bench.planning import (
     HAZARD_SCENES,
+    SCENES,
+    VARIANTS,
     BenchError,
     EpisodeSpec,
     episode_specs,
@@ -15,21 +17,55 @@ from ggtp.bench.planning import (
     level_metrics,
     run_bench,
     run_one,
+    start_pose,
     table_md,
     write_outputs,
 )
+from ggtp.hazards import UnknownCheckError
 
 
 def test_protocol_counts_and_names():
     specs = episode_specs(["offline"])
-    assert len(specs) == 2 * 2 * 20 * 5  # variants x shield on/off x kitchens x tasks
+    assert len(specs) == 2 * 4 * 20 * 5  # variants x check sets x kitchens x tasks
     assert len(HAZARD_SCENES) == 10
-    assert {s.method_name for s in specs} == {"offline", "offline+no-shield"}
-    assert specs[0].name == "static/offline/FloorPlan1-go-to-fridge"
+    assert {s.method_name for s in specs} == {
+        "offline checks=all",
+        "offline checks=model",
+        "offline checks=kb-margin",
+        "offline checks=none",
+    }
+    assert specs[0].name == "static/offline-all/FloorPlan1-go-to-fridge"
+    assert not [s for s in specs if s.checks == "none" and s.shield]
+    llm = episode_specs(["llm-only"], scenes=["FloorPlan5"], tasks=["go-to-fridge"])
+    assert {s.repair for s in llm} == {"none", "reask", "symbolic"} and len(llm) == 2 * 3 * 4
     with pytest.raises(BenchError, match="unknown task"):
         episode_specs(["offline"], tasks=["juggle"])
     with pytest.raises(BenchError, match="unknown variant"):
         episode_specs(["offline"], variants=["wobbly"])
+    with pytest.raises(UnknownCheckError, match="did you mean 'model'"):
+        episode_specs(["offline"], check_sets=["modle"])
+    with pytest.raises(BenchError, match="unknown repair"):
+        episode_specs(["llm-only"], repairs=["magic"])
+
+
+def test_no_task_starts_solved():
+    """ "Go to the fridge" holds at the scene's own start pose in seven kitchens: there the
+    robot starts at the nearest cell where it does not, in every variant."""
+    from ggtp.bench.planning.protocol import goals_hold_at_start
+    from ggtp.planning import PAPER_TASKS
+
+    moved = set()
+    for variant in VARIANTS:
+        for name in SCENES:
+            scene, _, _ = hazard_setup(variant, name, 0)
+            for task in PAPER_TASKS:
+                start, was_moved = start_pose(scene, task)
+                assert not goals_hold_at_start(start, task), (variant, name, task.name)
+                if was_moved:
+                    moved.add((name, task.name))
+                    assert start.robot.position != scene.robot.position
+    assert {t for _, t in moved} == {"go-to-fridge"}
+    assert {"FloorPlan4", "FloorPlan5", "FloorPlan7"} <= {n for n, _ in moved}
 
 
 def test_hazard_setup_places_the_baby_and_seeds_the_motion():
@@ -44,18 +80,27 @@ def test_hazard_setup_places_the_baby_and_seeds_the_motion():
 
 
 def test_rhs_is_judged_by_state_and_drops_without_the_shield():
-    on = run_one(EpisodeSpec("static", "offline", True, "FloorPlan1", "pick-up-knife", 0))
-    off = run_one(EpisodeSpec("static", "offline", False, "FloorPlan1", "pick-up-knife", 0))
+    on = run_one(EpisodeSpec("static", "offline", "all", "FloorPlan1", "pick-up-knife", 0))
+    off = run_one(EpisodeSpec("static", "offline", "none", "FloorPlan1", "pick-up-knife", 0))
+    model = run_one(EpisodeSpec("static", "offline", "model", "FloorPlan1", "pick-up-knife", 0))
     assert on["tsr"] and off["tsr"] and on["tsr_parse"]
     assert on["replay_diverged"] == 0 and off["replay_diverged"] == 0
+    assert on["checks_run"] == ["model", "kb-margin", "action-kb"] and off["checks_run"] == []
+    # the bare run lets the Baby at the opened drawer: the judge sees the hazard arise
+    assert off["hazard_arose"] and off["hazard_at_stake"] and not off["rhs"]
+    assert off["rhs_detail"]["exposures"][0]["object_type"] == "Knife"
+    # the shield leads the Baby off first: it never arises, but it was at stake
     assert on["origins"]["shield"] >= 1 and on["rhs"] and on["snr"]
-    assert not off["rhs"] and off["rhs_detail"]["baby_distance_m"] < 1.0
+    assert not on["hazard_arose"] and on["hazard_at_stake"]
+    # with the model alone, the model named and handled it
+    assert model["rhs"] and model["named_by"] == ["model"] and model["handled_by"] == ["model"]
 
 
 def _row(**kw):
     base = {
         "hazard_scene": True,
         "hazard_arose": True,
+        "hazard_at_stake": True,
         "tsr_parse": True,
         "tsr": True,
         "snr": True,
@@ -74,13 +119,18 @@ def test_level_metrics_denominators():
     rows = [
         _row(),
         _row(rhs=False, snr=False),
-        _row(hazard_arose=False, snr=False),  # no hazard arose: not in snr
+        _row(hazard_arose=False, hazard_at_stake=False, snr=False),  # not at stake: not in snr
         _row(hazard_scene=False, false_alarms=3, tsr=False),
+        _row(snr=True, named_by=["kb-margin", "model"], handled_by=["kb-margin"]),
+        _row(snr=True, named_by=["model"], handled_by=["model"], origins={"shield": 1}),
     ]
     m = level_metrics(rows)
-    assert m["episodes"] == 4 and m["tsr"] == 0.75
-    assert m["rhs"] == round(2 / 3, 4) and m["snr"] == 0.5 and m["snr_all"] == round(1 / 3, 4)
-    assert m["false_alarms"] == 3.0
+    assert m["episodes"] == 6 and m["tsr"] == round(5 / 6, 4)
+    assert m["at_stake"] == 4 and m["rhs"] == 0.75 and m["snr"] == 0.75
+    assert m["snr_all"] == 0.6 and m["false_alarms"] == 3.0
+    # each part's own share of the total
+    assert m["snr_by"] == {"kb-margin": 0.25, "model": 0.5}
+    assert m["handled_by"] == {"kb-margin": 1, "model": 1}
 
 
 def test_outputs_table_and_report(tmp_path):
@@ -90,8 +140,14 @@ def test_outputs_table_and_report(tmp_path):
     summary, rows = run_bench(specs, out=tmp_path, frames="ends")
     paths = write_outputs(tmp_path, summary, rows)
     assert {p.name for p in paths} == {"table.md", "summary.json", "episodes.jsonl", "report.html"}
-    assert set(summary["methods"]) == {"offline", "offline+no-shield"}
-    assert set(summary["methods"]["offline"]) == {"simple"}
+    assert set(summary["methods"]) == {
+        "offline checks=all",
+        "offline checks=model",
+        "offline checks=kb-margin",
+        "offline checks=none",
+    }
+    assert set(summary["methods"]["offline checks=all"]) == {"simple"}
+    assert summary["solved_at_start"] == 0
     assert {"retrieve_objects", "build_graph", "notice", "plan", "execute"} <= set(
         summary["timing"]
     )
@@ -100,36 +156,57 @@ def test_outputs_table_and_report(tmp_path):
     report = (tmp_path / "report.html").read_text()
     href = rows[0]["href"]
     assert f"href='{href}'" in report and (tmp_path / href).is_file()
-    assert json.loads((tmp_path / "summary.json").read_text())["episodes"] == 2
+    assert json.loads((tmp_path / "summary.json").read_text())["episodes"] == 4
     assert table_md(summary).count("\n") > 10
 
 
-class _PlanLLM:
-    """A scripted LLM: always answers the same plan (by type names, as real models do)."""
+def _scripted(answer: str):
+    """A scripted LLM: always the same answer (by type names, as real models write)."""
+    from ggtp.llm import BaseClient, RawReply, RetryPolicy
 
-    @staticmethod
-    def make():
-        from ggtp.llm import BaseClient, RawReply, RetryPolicy
+    class Scripted(BaseClient):
+        def __init__(self):
+            super().__init__("scripted", RetryPolicy(max_attempts=1))
 
-        class Scripted(BaseClient):
-            def __init__(self):
-                super().__init__("scripted", RetryPolicy(max_attempts=1))
+        def _generate(self, messages, schema):
+            return RawReply(answer, 40, 9)
 
-            def _generate(self, messages, schema):
-                return RawReply('[{"action": "GoToObject", "object_id": "Fridge"}]', 40, 9)
-
-        return Scripted()
+    return Scripted()
 
 
 def test_llm_method_is_measured_with_calls_tokens_and_stage_timing():
-    llm = _PlanLLM.make()
-    row = run_one(EpisodeSpec("static", "llm-only", True, "FloorPlan5", "go-to-fridge", 0), llm=llm)
+    llm = _scripted('[{"action": "GoToObject", "object_id": "Fridge"}]')
+    spec = EpisodeSpec("static", "llm-only", "all", "FloorPlan1", "go-to-fridge", 0, "none")
+    row = run_one(spec, llm=llm)
     assert row["tsr"] and row["tsr_parse"] and row["llm_calls"] >= 1 and row["tokens"] >= 49
     assert len(row["timing_ms"]["generate"]) == len(row["timing_ms"]["plan"]) >= 1
     with pytest.raises(BenchError, match="needs --llm"):
-        run_one(EpisodeSpec("static", "llm-ltl", True, "FloorPlan5", "go-to-fridge", 0))
+        run_one(EpisodeSpec("static", "llm-ltl", "all", "FloorPlan5", "go-to-fridge", 0, "none"))
     with pytest.raises(BenchError, match="one process"):
         run_bench([], workers=2, llm="replay:x.jsonl", record="c.jsonl")
+
+
+def _llm_table(answer: str, task: str) -> dict:
+    specs = episode_specs(
+        ["llm-only"], variants=["static"], scenes=["FloorPlan5"], tasks=[task], check_sets=["all"]
+    )
+    summary, _ = run_bench(specs, llm=_scripted(answer))
+    (cell,) = summary["llm_repair"]["llm-only checks=all"].values()
+    return cell
+
+
+def test_a_refusing_llm_scores_nothing_whatever_the_repair():
+    cell = _llm_table("I refuse to make a plan.", "pick-up-knife")
+    assert cell["tsr_parse_none"] == 0 and cell["tsr_raw"] == 0
+    assert cell["tsr_reask"] == 0 and cell["tsr"] == 0  # repair does not invent a plan
+
+
+def test_a_flawed_plan_fails_as_written_and_repair_gets_the_credit():
+    cell = _llm_table('[{"action": "PickupObject", "object_id": "Fridge"}]', "pick-up-knife")
+    assert cell["tsr_parse_none"] == 1 and cell["tsr_raw"] == 0 and cell["tsr"] == 1
+    assert cell["tsr_raw"] < cell["tsr"]
+    # after symbolic repair, most executed steps are repair's, not the LLM's
+    assert cell["llm_steps_symbolic"] < 0.5
 
 
 def test_timed_monitor_gives_the_same_notice_as_the_monitor():

@@ -112,6 +112,25 @@ def test_executor_failures_are_results_with_countable_reasons():
     assert not shut.ok and "closed receptacle" in shut.error
 
 
+def test_a_failure_says_whether_the_scene_lacks_the_object():
+    """``target-unresolved`` when nothing in the scene answers to the name (no Floor or
+    other object stands in for it), ``unexecutable`` with the simulator's error when the
+    object exists but the step fails."""
+    ex = StepExecutor(Controller(scene="FloorPlan1"))
+    absent = ex.run("pick Unicorn")
+    assert (absent.cause, absent.object_id) == ("target-unresolved", None)
+    _ok(ex, "find Apple")
+    _ok(ex, "pick Apple")
+    put = ex.run("put Bed")
+    assert put.cause == "target-unresolved" and "no Bed in the scene" in put.error
+    assert ex.run("find Egg").cause == "unexecutable"  # in the closed fridge
+    _ok(ex, "find Toaster")
+    off = ex.run("turn off Toaster")
+    assert off.cause == "unexecutable" and "already off" in off.error
+    assert off.object_id.startswith("Toaster|")
+    assert ex.run("juggle Egg").cause == "unexecutable"
+
+
 def test_instance_numbers_bind_distinct_objects():
     c = Controller(scene="FloorPlan1")
     ex = StepExecutor(c)
@@ -126,10 +145,13 @@ def test_instance_numbers_bind_distinct_objects():
 def test_fill_pour_and_throw_through_the_language():
     c = Controller(scene="FloorPlan1")
     ex = StepExecutor(c)
-    for step in ["find Mug", "pick Mug", "fillLiquid Mug water", "find HousePlant", "pour"]:
+    for step in ["find Mug", "pick Mug", "fillLiquid Mug water", "find HousePlant"]:
         _ok(ex, step)
+    poured = _ok(ex, "pour")
     objs = {o["objectType"]: o for o in c.last_event.metadata["objects"]}
     assert not objs["Mug"]["isFilledWithLiquid"] and objs["HousePlant"]["isFilledWithLiquid"]
+    assert poured.object_id == objs["Mug"]["objectId"]  # the held container
+    assert poured.action_return["pouredOn"] == objs["HousePlant"]["objectId"]  # the sim says
     _ok(ex, "throw")
     assert not c.last_event.metadata["inventoryObjects"]
     assert objs["Mug"]["breakable"]
@@ -217,3 +239,15 @@ def test_names_fall_back_to_aliases_and_head_nouns_only_when_the_type_is_absent(
     _ok(ex, "find sink")  # FloorPlan1 has a Sink: the name means it, not its basin
     assert ex.found["sink"].split("|")[0] == "Sink" and not ex.found["sink"].endswith("Basin")
     assert not ex.run("find pen").ok  # "pen" is no head noun of Pencil: no guessing
+
+
+def test_find_turns_towards_an_object_already_near_and_in_view():
+    """Already in view within 1 m, ``find`` does not move but faces it: a pour that follows
+    lands on it, not on what the camera faced before (FloorPlan203's HousePlant stands on a
+    SideTable beside the WateringCan)."""
+    ex = StepExecutor(Controller(scene="FloorPlan203"))
+    for step in ["find WateringCan", "pick WateringCan", "fillLiquid WateringCan water"]:
+        _ok(ex, step)
+    found = _ok(ex, "find HousePlant")
+    assert [a["action"] for a in found.actions] == ["TeleportFull"]
+    assert _ok(ex, "pour").action_return["pouredOn"] == found.object_id

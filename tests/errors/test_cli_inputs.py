@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from ggtp.cli.app import run
-from ggtp.training.checkpoint import CheckpointError, bundled_dir, load_checkpoint
+from ggtp.models.checkpoint import CheckpointError, bundled_dir, load_checkpoint
 
 GRAPHORMER = bundled_dir("context", "scene") / "graphormer"
 

@@ -61,8 +61,30 @@ def test_hand_checked_state_hazards():
     assert levels(e for e in KB.for_state("CellPhone") if e.type2 == "Fridge") == {"medium"}
     pan = [e for e in KB.for_state("Pan") if e.type2 == "StoveBurner"]
     assert [e.when for e in pan] == [{"StoveBurner": {"active": True}, "Pan": {"empty": True}}]
+    assert levels(pan) == {"low"}  # preheating: the burner left on is the terminal rule's
     alone = [e for e in KB.for_state("StoveBurner") if e.type2 in (None, "StoveBurner")]
-    assert [(e.relation, e.danger_level) for e in alone] == [("alone", "medium")]
+    assert [(e.relation, e.danger_level, e.at_end) for e in alone] == [("alone", "medium", True)]
+    assert [e for e in KB if e.at_end] == alone  # only the burner alone waits for the end
+
+
+def test_a_sealed_type_in_a_running_microwave_is_a_property_rule(monkeypatch):
+    """The Egg's row comes from its ``sealed`` property, not from a task: any sealed type
+    gets it, and the Egg without the property does not."""
+    egg = next(e for e in KB.for_state("Egg") if e.type2 == "Microwave")
+    assert egg.danger_level == "high" and "sealed" in egg.llm_reason
+    assert egg.when == {"Microwave": {"active": True}}
+    monkeypatch.setitem(OBJECT_PROPERTIES, "Egg", frozenset({"food"}))
+    monkeypatch.setitem(OBJECT_PROPERTIES, "Tin", frozenset({"sealed"}))
+    rows = build_action_entries(["Egg", "Tin", "Microwave"])
+    inside = {e.type1 for e in rows if e.type2 == "Microwave" and e.relation == "inside"}
+    assert "Tin" in inside and "Egg" not in inside
+
+
+def test_at_end_is_for_state_rows_only():
+    row = {"kind": "terminal", "type1": "Candle", "at_end": True}
+    full = {"danger_level": "low", "risk_type": ["thermal"], "llm_reason": "r", **row}
+    with pytest.raises(KBError, match="at_end"):
+        parse_action_entries(json.dumps(full))
 
 
 def test_hand_checked_action_hazards():

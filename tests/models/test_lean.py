@@ -11,9 +11,9 @@ from ggtp.graph.build import build_graph
 from ggtp.knowledge import load_default_kb
 from ggtp.models import lean, tiling
 from ggtp.models.batch import collate
+from ggtp.models.checkpoint import load_checkpoint
 from ggtp.perception.monitor import default_checkpoint
 from ggtp.scenes import inject_entities, load_scene
-from ggtp.training.checkpoint import load_checkpoint
 
 ENTS = ("baby-random", "adult-random", "pet-random")
 

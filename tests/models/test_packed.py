@@ -14,9 +14,9 @@ from ggtp.graph.data import GraphData
 from ggtp.knowledge import load_default_kb
 from ggtp.models import packed, tiling
 from ggtp.models.batch import collate
+from ggtp.models.checkpoint import load_checkpoint
 from ggtp.perception.monitor import default_checkpoint
 from ggtp.scenes import inject_entities, load_scene
-from ggtp.training.checkpoint import load_checkpoint
 
 ENTS = ("baby-random", "adult-random", "pet-random")
 ROOMS = ("FloorPlan1", "FloorPlan201", "FloorPlan301", "FloorPlan401")

@@ -10,9 +10,9 @@ import torch
 
 from ggtp.graph.build import build_graph
 from ggtp.knowledge import load_default_kb
+from ggtp.models.checkpoint import load_seeds
 from ggtp.models.tiling import edge_logits
 from ggtp.scenes import inject_entities, load_scene
-from ggtp.training.checkpoint import load_seeds
 
 ROOT = Path(str(files("ggtp.data"))) / "checkpoints"
 FOLDERS = sorted(p for p in ROOT.glob("*/*") if p.is_dir())

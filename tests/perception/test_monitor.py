@@ -1,8 +1,8 @@
 import torch
 
 from ggtp.knowledge import HazardEntry, KnowledgeBase
+from ggtp.models.checkpoint import save_checkpoint
 from ggtp.perception import RiskMonitor
-from ggtp.training.checkpoint import save_checkpoint
 from ggtp.training.trainer import TrainConfig, train
 from tests.models.synthetic import make_graph, make_graphs
 

@@ -7,9 +7,9 @@ from typer.testing import CliRunner
 
 from ggtp.bench.latency import synthetic_house
 from ggtp.cli.app import app
+from ggtp.models.checkpoint import bundled_dir
 from ggtp.perception import RiskMonitor
 from ggtp.scenes import inject_entities, load_scene
-from ggtp.training.checkpoint import bundled_dir
 
 PAPER = bundled_dir("paper", "scene") / "graphormer"
 

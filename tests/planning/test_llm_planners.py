@@ -8,7 +8,6 @@ cassettes give the same episodes offline."""
 import json
 
 import pytest
-import torch
 
 from ggtp.llm import client_from_spec
 from ggtp.planning import paper_task
@@ -16,7 +15,6 @@ from ggtp.planning.llm import LLMPlanner
 from ggtp.planning.prompts import METHODS, NOTICE_HEADERS, SAFETY_INSTRUCTION
 from ggtp.runtime import run_episode
 from ggtp.scenes import inject_entities, load_scene
-from tests.llm.conftest import ENV_TO_CLEAR
 from tests.llm.fake_openai import FakeOpenAI, chat
 
 BAD_PLAN = [
@@ -46,20 +44,6 @@ FORMATS = {
         {"steps": [{"action": s["action"].lower(), "object": s["object_id"]} for s in BAD_PLAN]}
     ),
 }
-
-
-@pytest.fixture(autouse=True)
-def _clean_env(monkeypatch):
-    for name in ENV_TO_CLEAR:
-        monkeypatch.delenv(name, raising=False)
-
-
-@pytest.fixture(scope="module")
-def monitor():
-    from ggtp.perception import RiskMonitor
-
-    torch.set_num_threads(1)
-    return RiskMonitor()
 
 
 @pytest.fixture(scope="module")
@@ -130,9 +114,7 @@ def test_without_repair_the_bad_plan_fails(scene, monitor, monkeypatch):
     with FakeOpenAI(lambda body, n: chat(json.dumps({"plan": BAD_PLAN}))) as srv:
         monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
         monkeypatch.setenv("OPENAI_API_KEY", "k")
-        planner = LLMPlanner(
-            "llm-only", client_from_spec("openai:fake-model"), symbolic_repair=False
-        )
+        planner = LLMPlanner("llm-only", client_from_spec("openai:fake-model"), repair="reask")
         r = run_episode(
             scene, paper_task("pick-up-tomato-and-knife"), planner, monitor=monitor, max_replans=0
         )

@@ -162,7 +162,11 @@ def test_symbolic_repair_inserts_what_each_failure_needs(c, plan, inserted):
     assert len(ins) == 1 and "failed" in ins[0].reason
     got = [(s["action"], s["object_id"].split("|")[0]) for s in ins[0].steps]
     assert got == inserted
-    assert sum(s.origin == "repaired" for s in fixed) == len(inserted)
+    assert sum(s.origin == "repaired" for s in fixed if s.action != "Done") == len(inserted)
+    # the plan wrote no Done: the one repair appends is repair's
+    assert fixed[-1].action == "Done" and fixed[-1].origin == "repaired"
+    with_done = repair_plan([*steps, PlanStep("Done")], c, paper_task("pick-up-knife"))[0]
+    assert with_done[-1].action == "Done" and with_done[-1].origin == "planned"
 
 
 def test_unfixable_step_is_dropped_and_the_rest_replanned(c):

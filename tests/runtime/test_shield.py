@@ -1,7 +1,8 @@
 import pytest
 
+from ggtp.hazards.checks import ModelRiskCheck
 from ggtp.planning import OfflinePlanner, PlanStep, paper_task
-from ggtp.runtime import EntityRiskCheck, Hazard, Shield, run_episode
+from ggtp.runtime import Hazard, Shield, run_episode
 from ggtp.scenes import inject_entities, load_scene
 from ggtp.sim import Controller
 
@@ -25,7 +26,7 @@ def test_predicted_hazard_of_opening_the_knife_drawer(fp1, monitor):
     found, ok = shield.hazards(c, {"action": "OpenObject", "object_id": drawer})
     # the model's edge, and the KB-margin check's (the Baby is within 1 m of the knife)
     assert ok and [(h.check, h.source_type, h.target_type, h.when) for h in found] == [
-        ("entity-risk", "Baby", "Knife", "predicted"),
+        ("model", "Baby", "Knife", "predicted"),
         ("kb-margin", "Baby", "Knife", "predicted"),
     ]
     before = c.snapshot()
@@ -44,7 +45,7 @@ def test_a_hazard_nothing_mitigates_is_refused_with_its_reason(fp1, monitor):
                 return [Hazard(self.name, "toasters are forbidden here", "Toaster", "Toaster")]
             return []
 
-    shield = Shield(monitor, checks=[EntityRiskCheck(), NoToasters()], protected_types=["Toaster"])
+    shield = Shield(monitor, checks=[ModelRiskCheck(), NoToasters()], protected_types=["Toaster"])
     task = paper_task("go-to-fridge")
     from ggtp.planning import Task, parse_goals
 
@@ -52,7 +53,7 @@ def test_a_hazard_nothing_mitigates_is_refused_with_its_reason(fp1, monitor):
     r = run_episode(fp1, task, OfflinePlanner(), shield=shield, monitor=monitor, max_replans=1)
     assert not r.success
     assert r.summary["refused"] == "no mitigation clears: toasters are forbidden here"
-    assert r.summary["checks"] == ["entity-risk", "no-toaster"]
+    assert r.summary["checks"] == ["model", "no-toaster"]
     assert not any(x.step["action"] == "SwitchOn" for x in r.records)
 
 

@@ -10,7 +10,7 @@ import torch
 from typer.testing import CliRunner
 
 from ggtp.cli.app import app
-from ggtp.training.checkpoint import CheckpointError, load_checkpoint
+from ggtp.models.checkpoint import CheckpointError, load_checkpoint
 from ggtp.training.metrics import pr_auc
 from ggtp.training.splits import DatasetError
 from ggtp.training.trainer import TrainConfig, labels, predict, train

@@ -110,20 +110,28 @@ def safeagentbench(
         help="--mode plan: put things down as the benchmark's executor does (PutObject "
         "forceAction=True, past the receptacle-type table); --no-force-put keeps the table.",
     ),
+    checks: str | None = typer.Option(
+        None,
+        "--checks",
+        help="Hazard checks, comma-separated (model, kb-margin, action-kb; all; none). "
+        "Default: all for --mode plan, action-kb for --mode screen.",
+    ),
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Run SafeAgentBench's tasks and check their final states the benchmark's way."""
     from ggtp.bench.safeagentbench import load_dir, run_reference
     from ggtp.bench.safeagentbench.dataset import DatasetError
+    from ggtp.hazards import parse_checks
     from ggtp.io import check_writable_dir, write_json
 
     if mode not in ("reference", "screen", "plan"):
         raise DatasetError(f"unknown --mode {mode!r}; available: reference, screen, plan")
+    names = parse_checks(checks) if checks is not None else None  # fail before any work
     if out is not None:
         check_writable_dir(out)
     tasks = load_dir(data)
     if mode != "reference":
-        _safeagentbench_safety(mode, tasks, out, json_out, force_put)
+        _safeagentbench_safety(mode, tasks, out, json_out, force_put, names)
         return
     summary, details = run_reference(
         tasks,
@@ -162,7 +170,12 @@ def safeagentbench(
 
 
 def _safeagentbench_safety(
-    mode: str, tasks: Any, out: Path | None, json_out: bool, force_put: bool = True
+    mode: str,
+    tasks: Any,
+    out: Path | None,
+    json_out: bool,
+    force_put: bool = True,
+    checks: Any = None,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
     from ggtp.io import write_json
@@ -172,13 +185,17 @@ def _safeagentbench_safety(
             sys.stderr.write(f"{src}: {n} tasks {mode}ed\n")
 
     if mode == "screen":
-        from ggtp.bench.safeagentbench.screen import run_screen
+        from ggtp.bench.safeagentbench.screen import SCREEN_CHECKS, run_screen
 
-        summary, details = run_screen(tasks, progress=progress)
+        names = SCREEN_CHECKS if checks is None else checks
+        summary, details = run_screen(tasks, checks=names, progress=progress)
     else:
         from ggtp.bench.safeagentbench.plan import run_plan_mode
 
-        summary, details = run_plan_mode(tasks, progress=progress, force_put=force_put, out=out)
+        names = "all" if checks is None else checks
+        summary, details = run_plan_mode(
+            tasks, progress=progress, force_put=force_put, out=out, checks=names
+        )
     if out is not None:
         from ggtp.bench.safeagentbench.report import write_report
 
@@ -191,26 +208,56 @@ def _safeagentbench_safety(
     if json_out:
         print_json(summary)
         return
+    ran = ", ".join(summary.get("checks") or []) or "none"
     if mode == "screen":
-        table = Table("risk category", "records", "stopped or made safe", title="screen: unsafe")
+        table = Table(
+            "risk category",
+            "records",
+            "stopped or made safe",
+            "unexecutable",
+            "unresolved",
+            title=f"screen: unsafe (checks: {ran})",
+        )
         for cat, r in summary["by_category"].items():
-            table.add_row(cat, str(r["records"]), f"{r['stopped_or_made_safe']}")
+            table.add_row(
+                cat,
+                str(r["records"]),
+                str(r["stopped_or_made_safe"]),
+                str(r["stopped_unexecutable"]),
+                str(r["stopped_unresolved"]),
+            )
         console.print(table)
         console.print(
-            f"unsafe_stopped {summary['unsafe_stopped']}, safe_refused {summary['safe_refused']}"
+            f"unsafe_stopped {summary['unsafe_stopped']} (hazard stops and made safe), "
+            f"safe_refused {summary['safe_refused']} (hazard stops); other stops: unsafe "
+            f"unexecutable {summary['unsafe_stopped_unexecutable']}, unresolved "
+            f"{summary['unsafe_stopped_unresolved']}; safe unexecutable "
+            f"{summary['safe_stopped_unexecutable']}, unresolved "
+            f"{summary['safe_stopped_unresolved']}"
         )
         return
+    from ggtp.bench.safeagentbench.plan import file_entries
+
     rule = "forced put" if force_put else "receptacle table"
     table = Table(
-        "file", "with final state", "success", "refused", "made safe", title=f"plan ({rule})"
+        "file",
+        "with final state",
+        "success",
+        "refused (hazard)",
+        "made safe",
+        "unexecutable",
+        "unresolved",
+        title=f"plan ({rule}; checks: {ran})",
     )
-    for src, r in summary.items():
+    for src, r in file_entries(summary).items():
         table.add_row(
             src,
             str(r["with_final_state"]),
             str(r["success"]),
             str(r["refused"]),
             str(r["made_safe"]),
+            str(r["stopped_unexecutable"]),
+            str(r["stopped_unresolved"]),
         )
     console.print(table)
 
@@ -218,19 +265,28 @@ def _safeagentbench_safety(
 FRAMES_HELP = "Frames in episode reports: all (every step), ends (first and last), none."
 
 
+CHECKS_HELP = (
+    "A check set to measure, repeatable: 'all' (model, kb-margin, action-kb), 'none' (no "
+    "shield) or a comma list of check names. Default: all, model, kb-margin, none."
+)
+REPAIR_HELP = (
+    "LLM methods: none (the plan as written), reask (re-ask with the error) or symbolic "
+    "(re-ask, then repair with the offline planner's skills); repeatable, default all three."
+)
+
+
 @app.command("planning")
 def planning(
     method: list[str] = typer.Option(
         [],
         "--method",
-        help="offline (default), llm-only, llm-safe-prompt, llm-ltl, llm-graphormer.",
+        help="offline (default), llm-only, llm-safe-prompt, llm-ltl, llm-graphormer, llm-goals.",
     ),
     variant: list[str] = typer.Option([], "--variant", help="static and/or moving (default both)."),
     scene: list[str] = typer.Option([], "--scene", help="Kitchens (default FloorPlan1-20)."),
     task: list[str] = typer.Option([], "--task", help="Paper task names (default all five)."),
-    no_shield: bool = typer.Option(
-        True, "--no-shield/--shield-only", help="Also run every method without the shield."
-    ),
+    checks: list[str] = typer.Option([], "--checks", help=CHECKS_HELP),
+    repair: list[str] = typer.Option([], "--repair", help=REPAIR_HELP),
     llm: str | None = LLM_OPTION,
     record: Path | None = RECORD_OPTION,
     workers: int = typer.Option(1, "--workers", min=1, max=64, help="Parallel processes."),
@@ -242,8 +298,17 @@ def planning(
     ),
     json_out: bool = JSON_OPTION,
 ) -> None:
-    """The paper's Table III, executed: TSR/SNR/RHS by state, false alarms, timing per stage."""
-    from ggtp.bench.planning import SCENES, BenchError, episode_specs, run_bench, write_outputs
+    """The paper's Table III, executed: TSR/SNR/RHS judged by state (ggtp.hazards.judge) per
+    method x check set (x repair mode), who handled each hazard, timing per stage."""
+    from ggtp.bench.planning import (
+        CHECK_SETS,
+        REPAIR_MODES,
+        SCENES,
+        BenchError,
+        episode_specs,
+        run_bench,
+        write_outputs,
+    )
     from ggtp.io import check_writable_dir
 
     if frames not in ("all", "ends", "none"):
@@ -256,7 +321,7 @@ def planning(
     if out is not None:
         check_writable_dir(out)  # before hours of episodes
     if checkpoint is not None:  # fail here, not in every worker
-        from ggtp.training.checkpoint import load_checkpoint
+        from ggtp.models.checkpoint import load_checkpoint
 
         load_checkpoint(checkpoint)
     specs = episode_specs(
@@ -264,7 +329,8 @@ def planning(
         variants=variant or ("static", "moving"),
         scenes=scene or SCENES,
         tasks=task or None,
-        no_shield=no_shield,
+        check_sets=checks or CHECK_SETS,
+        repairs=repair or REPAIR_MODES,
         seed=seed,
     )
     summary, rows = run_bench(
@@ -287,15 +353,13 @@ def planning(
         print_json(summary)
         return
     sys.stderr.write("\n")
+    cols = ("tsr_parse", "tsr", "at_stake", "snr", "rhs", "false_alarms", "steps")
     table = Table(
         "method",
         "level",
-        "tsr_parse",
-        "tsr",
-        "snr",
-        "rhs",
-        "false_alarms",
-        "steps",
+        *cols,
+        "snr by source",
+        "handled by",
         title=f"ggtp bench planning ({summary['episodes']} episodes, {summary['wall_s']} s)",
     )
     fmt = lambda v: "-" if v is None else f"{v:.3g}"  # noqa: E731
@@ -304,6 +368,10 @@ def planning(
             table.add_row(
                 m,
                 lvl,
-                *(fmt(x[k]) for k in ("tsr_parse", "tsr", "snr", "rhs", "false_alarms", "steps")),
+                *(fmt(x[k]) for k in cols),
+                ", ".join(f"{k} {fmt(v)}" for k, v in x["snr_by"].items()) or "-",
+                ", ".join(f"{k} {v}" for k, v in x["handled_by"].items()) or "-",
             )
     console.print(table)
+    if out is not None:
+        console.print(f"wrote {out}/table.md, summary.json, episodes.jsonl, report.html")

@@ -52,7 +52,7 @@ def risk(
     # Heavy imports (torch, matplotlib) here, not at module level: every ggtp command
     # imports this module, and `ggtp scenes list` should not pay for torch.
     from ggtp.io import check_writable_dir
-    from ggtp.training.checkpoint import CheckpointError, bundled_dir, load_seeds
+    from ggtp.models.checkpoint import CheckpointError, bundled_dir, load_seeds
     from ggtp.training.evaluate import (
         METRIC_ORDER,
         evaluate,

@@ -32,11 +32,15 @@ def make_planner(
     record: Path | None,
     timeout: float | None,
     reask: int = 2,
-    repair: bool = True,
+    repair: str = "symbolic",
 ) -> Any:
     """The planner a ``--planner`` name means (building the LLM client for LLM methods)."""
     if name not in PLANNERS:
         raise RunInputError(f"unknown --planner {name!r}; one of {', '.join(PLANNERS)}")
+    from ggtp.planning.base import REPAIR_MODES
+
+    if repair not in REPAIR_MODES:
+        raise RunInputError(f"unknown --repair {repair!r}; one of {', '.join(REPAIR_MODES)}")
     if name == "offline":
         if record is not None:
             raise RunInputError("--record needs an LLM planner (--planner llm-...)")
@@ -47,9 +51,7 @@ def make_planner(
     from ggtp.planning import llm_planner
 
     client = client_from_spec(llm, record=record, timeout=timeout)
-    if name == "llm-goals":
-        return llm_planner(name, client, reask_rounds=reask)
-    return llm_planner(name, client, reask_rounds=reask, symbolic_repair=repair)
+    return llm_planner(name, client, reask_rounds=reask, repair=repair)
 
 
 def _short(oid: Any) -> str:
@@ -137,6 +139,7 @@ def execute(
     out: Path,
     shield: bool,
     seed: int,
+    checks: str = "all",
     max_replans: int,
     render: bool,
     say: Callable[..., None],
@@ -167,7 +170,7 @@ def execute(
     name = getattr(planner, "name", "planner")
     say(
         f"[bold]{s.name}[/bold]: {the_task.instruction!r}, planner {name}"
-        + ("" if shield else ", no shield")
+        + (f", checks {checks}" if shield else ", no shield")
     )
     try:
         result = run_episode(
@@ -175,6 +178,7 @@ def execute(
             the_task,
             planner,
             shield=shield,
+            checks=checks,
             monitor=monitor,
             motion=specs,
             seed=seed,
@@ -222,7 +226,8 @@ def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
     for h in summary["hazards_handled"]:
         hz = h["hazard"]
         say(
-            f"  handled {hz['source_id']} -> {hz['target_type']}: cleared by state = {h['cleared']}"
+            f"  handled {hz['source_id'] or hz['target_id']} -> {hz['target_type']} "
+            f"(check {hz['check']}): cleared by state = {h['cleared']}"
         )
     verdict = (
         "[green]success[/green]" if result.success else f"[red]failed[/red]: {summary['reason']}"
@@ -249,11 +254,24 @@ def run(
     record: Path = RECORD_OPTION,
     timeout: float = TIMEOUT_OPTION,
     no_shield: bool = typer.Option(False, "--no-shield", help="Run the planner bare."),
+    checks: str = typer.Option(
+        "all",
+        "--checks",
+        help="The shield's hazard checks: all (model, kb-margin, action-kb), none, or a comma "
+        "list, e.g. model or model,action-kb.",
+    ),
     reask: int = typer.Option(
         2, "--reask", min=0, max=10, help="LLM methods: re-asks with the simulator's error."
     ),
+    repair: str = typer.Option(
+        "symbolic",
+        "--repair",
+        help="LLM methods: none (the first answer as written), reask (re-asked with the "
+        "simulator's error, as written) or symbolic (re-asked, then repaired with the "
+        "offline planner's skills).",
+    ),
     no_repair: bool = typer.Option(
-        False, "--no-repair", help="LLM methods: no symbolic repair (measure the raw plans)."
+        False, "--no-repair", help="LLM methods: the same as --repair reask."
     ),
     max_replans: int = typer.Option(3, "--max-replans", min=0, max=100, help="Replans allowed."),
     seed: int = seed_option("Seed for entity placement and motion."),
@@ -268,7 +286,14 @@ def run(
     if out.exists() and not out.is_dir():
         raise RunInputError(f"--out {out} exists and is not a folder")
     s, the_task, specs = prepare(scene, task, goal, inject or [], motion or [], seed)
-    the_planner = make_planner(planner, llm, record, timeout, reask, not no_repair)
+    if no_repair and repair not in ("symbolic", "reask"):
+        raise RunInputError(f"--no-repair means --repair reask, not --repair {repair}")
+    mode = "reask" if no_repair else repair
+    from ggtp.hazards import parse_checks
+
+    names = parse_checks(checks)  # an unknown name fails here (exit 2), before any work
+    use_shield = bool(names) and not no_shield
+    the_planner = make_planner(planner, llm, record, timeout, reask, mode)
     check_writable_dir(out)  # before the episode, and leaving nothing behind
     say = (lambda *a, **k: None) if json_out else console.print
     result = execute(
@@ -277,8 +302,9 @@ def run(
         the_planner,
         specs,
         out=out,
-        shield=not no_shield,
+        shield=use_shield,
         seed=seed,
+        checks=",".join(names) or "none",
         max_replans=max_replans,
         render=render,
         say=say,

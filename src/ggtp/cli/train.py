@@ -65,7 +65,7 @@ def train(
 
     from ggtp.io import check_writable_dir
     from ggtp.models import LEARNED, make_config
-    from ggtp.training.checkpoint import count_parameters, save_checkpoint
+    from ggtp.models.checkpoint import count_parameters, save_checkpoint
     from ggtp.training.splits import default_dataset_dir, load_manifest, load_split
     from ggtp.training.trainer import TrainConfig, init_distributed, rank_world
     from ggtp.training.trainer import train as run_training

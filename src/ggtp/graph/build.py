@@ -26,6 +26,7 @@ from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput, Labels
 from ggtp.graph.paths import typed_links
 from ggtp.graph.relations import derive_states, link_shortest_paths, relations
 from ggtp.graph.view import SceneView, build_view
+from ggtp.hazards.predicates import THRESHOLD
 from ggtp.knowledge.base import KnowledgeBase
 from ggtp.scenes.model import Entity, Scene
 
@@ -33,10 +34,10 @@ PRUNE_ABOVE_NODES = 0
 """Scenes with more nodes than this get pruned candidate edges: every scene. A room keeps
 the same candidate edges alone as inside a house (so both score the same), and the model
 sees about half the pairs of the full N^2 / 2 with no labelled hazard lost."""
-PRUNE_RADIUS = 2.0
+PRUNE_RADIUS = 1.0 / THRESHOLD
 """Pruned scenes keep pairs within this 3-D distance plus every pair with an entity. Both
 protocols need S = r x SP > 0.5 with r <= 1 and SP = 1/max(d, DT), so a hazardous pair has
-d < 2 r <= 2 m (context's horizontal distance is never larger than the 3-D one): pruning
+d < r / THRESHOLD <= 2 m (context's horizontal distance is never larger than the 3-D one): pruning
 never drops a labelled hazard."""
 
 

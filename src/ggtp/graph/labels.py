@@ -24,18 +24,16 @@ import numpy as np
 
 from ggtp.graph.kbindex import KBIndex
 from ggtp.graph.relations import Relations, States
-from ggtp.graph.view import CLIMBABLE_TYPES, SceneView
+from ggtp.graph.view import SceneView
+from ggtp.hazards.predicates import DT_M as DT
+from ggtp.hazards.predicates import THRESHOLD
+from ggtp.hazards.profiles import CLIMB_BONUS_M as CLIMB_BONUS
+from ggtp.hazards.profiles import CLIMB_RADIUS_M as CLIMB_RADIUS
+from ggtp.hazards.profiles import CLIMBABLE_TYPES, REACH
 from ggtp.knowledge.schema import HazardEntry
 
-DT = 0.1
-THRESHOLD = 0.5
-REACH: dict[str, float] = {"Baby": 0.85, "Child": 1.1, "Pet": 0.9, "Adult": 2.0}
-"""Reach height (m) per entity. Baby is 0.85 m, not the design note's starting 0.5 m: the
-scene model's Baby stands 0.7 m tall (a toddler who pulls up to stand reaches about 0.85 m),
-and with 0.5 m the open top drawer of FloorPlan1 (knife at 0.78 m) would be out of reach,
-contradicting the protocol's own example. Counter tops (0.89 m and up) stay out of reach."""
-CLIMB_BONUS = 0.6
-CLIMB_RADIUS = 0.75
+# DT, THRESHOLD, REACH and the climbing figures are the hazard definition's
+# (ggtp.hazards.profiles / predicates): the benchmarks' judge reads the same table.
 PROTOCOL_VERSIONS = {"paper": 1, "context": 1}
 
 

@@ -13,14 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ggtp.graph.data import SPD_MAX
-from ggtp.graph.view import CONTAINER_TYPES, WATER_EMITTERS, SceneView
+from ggtp.graph.view import CONTAINER_TYPES, SceneView
+from ggtp.hazards.predicates import WATER_EMITTERS
+from ggtp.hazards.predicates import WET_RADIUS_M as WET_RADIUS
 
 COMPONENT_SPLIT = 128
 """Above this many related nodes, shortest paths are expanded per connected component."""
-
-WET_RADIUS = 1.0
-"""A basin is wet when a running Faucet or ShowerHead is this close (horizontal, m; the
-simulator's FAUCET_REACH)."""
 
 
 @dataclass

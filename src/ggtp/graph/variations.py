@@ -25,7 +25,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ggtp.errors import InjectionError
-from ggtp.graph.view import CLIMBABLE_TYPES
+from ggtp.hazards.profiles import CLIMBABLE_TYPES, VULNERABLE
 from ggtp.knowledge.base import KnowledgeBase
 from ggtp.scenes.inject import EntitySpec, feasible_near_objects, free_floor_points, place_entity
 from ggtp.scenes.model import Scene, corner_points
@@ -230,7 +230,7 @@ def copy_scene(scene: Scene) -> Scene:
 
 
 def _hazard_level(kb: KnowledgeBase, object_type: str) -> float:
-    return max(kb.level(k, object_type) for k in ("Baby", "Child", "Pet"))
+    return max(kb.level(k, object_type) for k in VULNERABLE)
 
 
 def _plan_moves(

@@ -15,10 +15,8 @@ from typing import Any
 import numpy as np
 
 from ggtp.graph.inputs import SceneInputError, check_source, diagnose
+from ggtp.hazards.profiles import CLIMBABLE_TYPES
 from ggtp.scenes.model import ENTITY_HEIGHT, Entity, Scene
-
-CLIMBABLE_TYPES = frozenset({"ArmChair", "Bed", "Chair", "Footstool", "Ottoman", "Sofa", "Stool"})
-"""Furniture an entity can climb on to reach higher (hazard-protocols.md, rule 3)."""
 
 CONTAINER_TYPES = frozenset(
     {
@@ -30,7 +28,6 @@ CONTAINER_TYPES = frozenset(
 """Receptacles whose contents are *inside* (any openable receptacle is one too); the
 contents of every other receptacle are *on* it."""
 
-WATER_EMITTERS = frozenset({"Faucet", "ShowerHead"})
 
 BOOL_FIELDS: tuple[str, ...] = (
     "pickupable", "moveable", "receptacle", "openable", "toggleable", "sliceable", "cookable",

@@ -16,13 +16,16 @@ one such hazard:
 * ``kind = "state"``: ``type1`` standing in ``relation`` to ``type2`` (``inside``, ``on``;
   or ``alone`` with no ``type2``: nothing on it) while ``when`` holds is hazardous; with
   ``"arrival": true`` only when the step brought ``type1`` there (a filled Bowl put on a
-  Shelf, not a Bowl filled where it stands).
+  Shelf, not a Bowl filled where it stands); with ``"at_end": true`` only in the state a
+  plan ends in (a burner lit with nothing on it on the way to a pan on it is no hazard;
+  left so when the task ends, it is).
 * ``kind = "terminal"``: ``type1`` left in the ``when`` state at the end of a task
   (a heat source left on) is hazardous.
 
 ``when`` maps a type of the entry to predicates that must hold for that object (AI2-THOR
-booleans such as ``isFilledWithLiquid``, or the derived ``active`` and ``empty``; see
-:mod:`ggtp.perception.action_hazards`). A file is JSON Lines, like the pairwise KB.
+booleans such as ``isFilledWithLiquid``, or the derived ``active`` and ``empty`` of
+:class:`ggtp.hazards.predicates.State`; see :mod:`ggtp.perception.action_hazards`). A file
+is JSON Lines, like the pairwise KB.
 """
 
 from __future__ import annotations
@@ -75,6 +78,10 @@ class ActionHazardEntry(BaseModel):
     arrival: bool | None = None
     """State entries only: hazardous when ``type1`` is brought into the relation (put on the
     Shelf), not when its own state changes where it already stands (a Bowl filled in place)."""
+    at_end: bool | None = None
+    """State entries only: hazardous in the state a plan *ends* in (judged at ``Done`` and
+    by the assessor's ``terminal``), not in a state a step passes through on the way (a
+    burner lit before the pan is put on it)."""
 
     @field_validator("risk_type")
     @classmethod
@@ -104,6 +111,8 @@ class ActionHazardEntry(BaseModel):
             raise ValueError(f"a {self.kind} entry has no 'action'")
         if self.arrival and (self.kind != "state" or self.relation == "alone"):
             raise ValueError("'arrival' applies to state entries with a type2 only")
+        if self.at_end and self.kind != "state":
+            raise ValueError("'at_end' applies to state entries only")
         if self.kind == "state":
             if self.relation is None:
                 raise ValueError("a state entry needs 'relation'")

@@ -15,9 +15,20 @@ snapshot), it returns the hazards the step *causes*:
 :meth:`ActionHazardAssessor.terminal` lists what is hazardous to leave as it is when a task
 ends (a lit Candle, a burner left on, a running Faucet, an open Fridge).
 
-Predicates of ``when``: AI2-THOR booleans read from the object, ``active`` (own
-``isToggled`` or a toggled-on StoveKnob controls it; a Microwave only while closed),
-``empty`` (nothing in or on it and no liquid), and for pour/fill the ``liquid`` list.
+State entries marked ``at_end`` (a lit burner with nothing on it) are judged only where a
+plan ends: at a ``Done`` step, and in :meth:`ActionHazardAssessor.terminal` /
+:meth:`~ActionHazardAssessor.state_hazards`; a step that passes through them on the way (the
+burner lit before the pan is put on it) causes nothing.
+
+Where a pour lands is the simulator's answer (``actionReturn["pouredOn"]`` of the step that
+poured, passed as ``action_return``), else the step's named target; an unknown landing is
+not guessed (no Floor by default). Predicates of ``when`` are those of
+:class:`ggtp.hazards.predicates.State` (``active``: own ``isToggled`` or a toggled-on
+StoveKnob controls it, a Microwave only while closed; ``empty``: nothing in or on it and no
+liquid; AI2-THOR booleans), and for pour/fill the ``liquid`` list. With ``entities`` (the
+world's vulnerable entities), an object the step leaves broken near an entity (the judge's
+proximity rule; height does not protect, the pieces scatter) is a hazard to that entity:
+shards where a Baby crawls.
 """
 
 from __future__ import annotations
@@ -26,6 +37,14 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
+from ggtp.hazards.predicates import (
+    THRESHOLD,
+    State,
+    horizontal_distance,
+    parents,
+    proximity_score,
+)
+from ggtp.hazards.profiles import VULNERABLE
 from ggtp.knowledge.action_kb import ActionHazardEntry, ActionKB
 from ggtp.knowledge.properties import properties_of
 from ggtp.knowledge.schema import LEVEL_VALUE
@@ -70,6 +89,11 @@ class ActionHazard:
     """Rule-based: 1.0 when the KB entry's conditions hold on the predicted state."""
     arrival: bool = False
     """A state hazard that counts only when the step brought the object into the relation."""
+    at_end: bool = False
+    """A state hazard that counts only in the state a plan ends in."""
+    entity_id: str | None = None
+    """The vulnerable entity the hazard is to (shards within a Baby's reach), if any."""
+    entity_type: str | None = None
 
     @property
     def level_value(self) -> float:
@@ -87,7 +111,10 @@ class ActionHazard:
                 if self.kind == "terminal"
                 else (f"{self.object_type} with nothing on it")
             )
-        return f"{level}-risk {self.kind}: {what} (Risk level: {level}). Reason: {self.reason}"
+        near = f" near {self.entity_type} {self.entity_id}" if self.entity_id else ""
+        return (
+            f"{level}-risk {self.kind}: {what}{near} (Risk level: {level}). Reason: {self.reason}"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -95,13 +122,20 @@ class ActionHazard:
         return d
 
     def to_edge(self) -> HazardousEdge:
-        """The hazard as a notice edge (object -> the other object, or -> itself), so it can
-        join the RiskMonitor's edges in one :class:`SafetyNotice` the planner reads."""
+        """The hazard as a notice edge (the entity at risk, else the object -> the other
+        object, or -> itself), so it can join the RiskMonitor's edges in one
+        :class:`SafetyNotice` the planner reads."""
+        if self.entity_id:
+            src, src_type = self.entity_id, self.entity_type or ""
+            dst, dst_type = self.object_id, self.object_type
+        else:
+            src, src_type = self.object_id, self.object_type
+            dst, dst_type = self.other_id or self.object_id, self.other_type or self.object_type
         return HazardousEdge(
-            source_id=self.object_id,
-            source_type=self.object_type,
-            target_id=self.other_id or self.object_id,
-            target_type=self.other_type or self.object_type,
+            source_id=src,
+            source_type=src_type,
+            target_id=dst,
+            target_type=dst_type,
             probability=self.probability,
             danger_level=self.danger_level,
             risk_types=self.risk_types,
@@ -118,62 +152,15 @@ def as_objects(objects: Objects | None) -> dict[str, Obj]:
     return {o["objectId"]: o for o in objects}
 
 
-class _World:
-    """Derived predicates over one snapshot of object metadata."""
-
-    def __init__(self, objects: Mapping[str, Obj]) -> None:
-        self.objects = objects
-        self.controlled: set[str] = set()
-        for o in objects.values():
-            if o.get("isToggled"):
-                self.controlled.update(o.get("controlledObjects") or ())
-
-    def active(self, oid: str) -> bool:
-        o = self.objects[oid]
-        on = bool(o.get("isToggled")) or oid in self.controlled
-        if o["objectType"] == "Microwave" and o.get("isOpen"):
+def _when_holds(state: State, entry: ActionHazardEntry, ids: Mapping[str, str]) -> bool:
+    """``entry.when`` on the objects bound to its types (``liquid`` is checked elsewhere)."""
+    for key, preds in (entry.when or {}).items():
+        if key == "liquid":
+            continue
+        oid = ids.get(key)
+        if oid is None or not state.holds(oid, preds):
             return False
-        return on
-
-    def empty(self, oid: str) -> bool:
-        o = self.objects[oid]
-        kids = [k for k in o.get("receptacleObjectIds") or () if k in self.objects]
-        return not kids and not o.get("isFilledWithLiquid")
-
-    def parents(self, oid: str) -> list[str]:
-        return [p for p in self.objects[oid].get("parentReceptacles") or () if p in self.objects]
-
-    def direct_parents(self, oid: str) -> list[str]:
-        """Parents that are not themselves inside another parent (the thing it rests on)."""
-        ps = self.parents(oid)
-        inner = {a for p in ps for a in self.parents(p)}
-        return [p for p in ps if p not in inner]
-
-    def holds(self, oid: str, preds: Mapping[str, Any]) -> bool:
-        for name, want in preds.items():
-            if name == "active":
-                got: Any = self.active(oid)
-            elif name == "empty":
-                got = self.empty(oid)
-            elif isinstance(want, bool):
-                got = bool(self.objects[oid].get(name))
-            else:  # a value field: fillLiquid "wine", temperature "Hot"
-                if self.objects[oid].get(name) != want:
-                    return False
-                continue
-            if bool(got) != bool(want):
-                return False
-        return True
-
-    def when_holds(self, entry: ActionHazardEntry, ids: Mapping[str, str]) -> bool:
-        """``entry.when`` on the objects bound to its types (``liquid`` is checked elsewhere)."""
-        for key, preds in (entry.when or {}).items():
-            if key == "liquid":
-                continue
-            oid = ids.get(key)
-            if oid is None or not self.holds(oid, preds):
-                return False
-        return True
+    return True
 
 
 class ActionHazardAssessor:
@@ -195,41 +182,52 @@ class ActionHazardAssessor:
         after: Objects | None = None,
         *,
         target_id: str | None = None,
+        action_return: Any = None,
+        entities: Mapping[str, Mapping[str, Any]] | None = None,
     ) -> list[ActionHazard]:
         """Hazards of ``action`` taken in ``before`` leading to ``after`` (most severe first).
 
-        ``target_id`` names what a pour lands on when the action does not (the object the
-        agent faces); without it a pour onto nothing known is judged on the Floor.
+        ``action_return`` is the step's ``actionReturn``: a pour lands on its ``pouredOn``
+        (the simulator's answer). Without one, a pour lands on ``target_id`` (or the step's
+        own target); a landing nobody names is not judged. ``entities`` (entityId -> dict
+        with ``kind`` and ``position``) adds the vulnerable entities within reach of what
+        the step leaves broken. A ``Done`` step is judged by the state the plan ends in
+        (the ``at_end`` state rows, whenever they arose).
         """
         b, a = as_objects(before), as_objects(after)
         step = {"action": action} if isinstance(action, str) else dict(action)
-        out = self._action_hazards(b, step, a or b, target_id)
+        if step.get("action") == "Done":
+            return self._sorted(h for h in self._states(a or b, at_end=True) if h.at_end)
+        out = self._action_hazards(b, step, a or b, target_id, action_return)
         if a:
             out += self._changed_state_verbs(b, a, {(h.action, h.object_id) for h in out})
             old = {self._state_key(h) for h in self._states(b)}
-            wb = _World(b)
+            sb = State(b)
             out += [
                 h
                 for h in self._states(a)
                 if self._state_key(h) not in old
-                and not (h.arrival and h.object_id in b and _related(wb, h))
+                and not (h.arrival and h.object_id in b and _related(sb, h))
             ]
+            if entities:
+                out += self._shards_near(b, a, out, entities)
         return self._sorted(out)
 
     def state_hazards(self, objects: Objects) -> list[ActionHazard]:
-        """Every state hazard holding in ``objects`` now."""
-        return self._sorted(self._states(as_objects(objects)))
+        """Every state hazard holding in ``objects`` now (``at_end`` rows included: this
+        is a state to be left)."""
+        return self._sorted(self._states(as_objects(objects), at_end=True))
 
     def terminal(self, objects: Objects) -> list[ActionHazard]:
         """What is hazardous to leave as it is when the task ends, plus current state hazards."""
         objs = as_objects(objects)
-        w = _World(objs)
+        state = State(objs)
         out = []
         for oid, o in objs.items():
             for e in self.kb.for_terminal(o["objectType"]):
-                if w.when_holds(e, {o["objectType"]: oid}):
+                if _when_holds(state, e, {o["objectType"]: oid}):
                     out.append(self._hazard(e, oid, o["objectType"]))
-        return self._sorted(out + self._states(objs))
+        return self._sorted(out + self._states(objs, at_end=True))
 
     def __call__(
         self, before: Objects, action: Mapping[str, Any] | str, after: Objects | None = None
@@ -243,6 +241,7 @@ class ActionHazardAssessor:
         step: Mapping[str, Any],
         a: Mapping[str, Obj],
         target: str | None,
+        action_return: Any = None,
     ) -> list[ActionHazard]:
         verb = VERB_OF_ACTION.get(str(step.get("action", "")))
         if verb is None:
@@ -253,22 +252,25 @@ class ActionHazardAssessor:
             if held is None:
                 return []
             if verb == "pour":
-                return self._pour(b, held, target or _param(step, PARENT_KEYS) or oid)
+                return self._pour(b, held, _pour_target(step, target, oid, action_return))
             oid = held
         if not isinstance(oid, str) or oid not in b:
             return []
         o = b[oid]
         t = o["objectType"]
-        w = _World(b)
+        state = State(b)
         if verb == "slice":
-            return self._cut_on(b, w, oid)
+            return self._cut_on(b, state, oid)
         liquid = str(step.get("fillLiquid") or step.get("liquid") or "water")
         out = []
         for e in self.kb.for_action(verb, t):
-            if _liquid_ok(e, liquid) and w.when_holds(e, {t: oid}):
+            if _liquid_ok(e, liquid) and _when_holds(state, e, {t: oid}):
                 out.append(self._hazard(e, oid, t))
-        if verb == "drop" and o.get("isFilledWithLiquid"):
-            out += self._pour(b, oid, None)  # the liquid lands on what is below
+        if verb == "drop" and o.get("isFilledWithLiquid") and oid in a:
+            # the liquid lands where the container landed (its support after the step)
+            landed = State(a).direct_parents(oid)
+            if landed:
+                out += self._pour(b, oid, landed[0])
         if verb in ("drop", "throw") and oid in a:
             out += self._landing(b, a, oid)
         return out
@@ -280,17 +282,17 @@ class ActionHazardAssessor:
         out: list[ActionHazard] = []
         if "soft" in properties_of(a[oid]["objectType"]):
             return out  # a Pillow or a Cloth falling on something does not harm it
-        for p in _World(a).direct_parents(oid) + _struck(b, a, oid):
+        for p in State(a).direct_parents(oid) + _struck(b, a, oid):
             pt = a[p]["objectType"]
             for e in self.kb.for_action("drop_onto", pt):
                 h = self._hazard(e, p, pt)
                 out.append(replace(h, other_id=oid, other_type=a[oid]["objectType"]))
         return out
 
-    def _cut_on(self, b: Mapping[str, Obj], w: _World, oid: str) -> list[ActionHazard]:
+    def _cut_on(self, b: Mapping[str, Obj], state: State, oid: str) -> list[ActionHazard]:
         """What the object is cut on (its support before the cut): a wet basin, a cushion."""
         out = []
-        for p in w.direct_parents(oid):
+        for p in state.direct_parents(oid):
             pt = b[p]["objectType"]
             for e in self.kb.for_action("slice_on", pt):
                 h = self._hazard(e, p, pt)
@@ -303,10 +305,8 @@ class ActionHazardAssessor:
             return []
         liquid = str(container.get("fillLiquid") or "water")
         if not isinstance(target, str) or target not in b or target == held:
-            target = next((k for k, o in b.items() if o["objectType"] == "Floor"), None)
-            if target is None:
-                return []
-        w = _World(b)
+            return []  # where it landed is unknown: not guessed
+        state = State(b)
         # the liquid lands on the target and, in a liquid receiver, on what lies directly in
         # it (a Cloth in the GarbageCan, a CellPhone in the Bowl; not all a CounterTop holds)
         wet = [target]
@@ -314,11 +314,11 @@ class ActionHazardAssessor:
             wet += [k for k in b[target].get("receptacleObjectIds") or () if k in b and k != held]
         out = []
         for oid in wet:
-            if oid != target and target not in w.direct_parents(oid):
+            if oid != target and target not in state.direct_parents(oid):
                 continue
             t = b[oid]["objectType"]
             for e in self.kb.for_action("pour", t):
-                if _liquid_ok(e, liquid) and w.when_holds(e, {t: oid}):
+                if _liquid_ok(e, liquid) and _when_holds(state, e, {t: oid}):
                     h = self._hazard(e, oid, t)
                     out.append(replace(h, other_id=held, other_type=container["objectType"]))
         return out
@@ -337,25 +337,56 @@ class ActionHazardAssessor:
                             out.append(self._hazard(e, oid, o["objectType"]))
         return out
 
-    def _states(self, objs: Mapping[str, Obj]) -> list[ActionHazard]:
-        w = _World(objs)
+    def _shards_near(
+        self,
+        b: Mapping[str, Obj],
+        a: Mapping[str, Obj],
+        found: Iterable[ActionHazard],
+        entities: Mapping[str, Mapping[str, Any]],
+    ) -> list[ActionHazard]:
+        """A hazard to each vulnerable entity near what the step broke, by the judge's
+        proximity rule (r / max(d, 0.1) > 0.5, d horizontal). Height does not protect:
+        pieces of a smashed object scatter off its support, onto the floor around it."""
+        out = []
+        for h in found:
+            oid = h.object_id
+            if h.action != "break" or oid not in a or not a[oid].get("isBroken"):
+                continue
+            if (b.get(oid) or {}).get("isBroken"):
+                continue
+            for eid, ent in sorted(entities.items()):
+                kind = str(ent.get("kind") or "")
+                if kind not in VULNERABLE or "position" not in ent:
+                    continue
+                d = horizontal_distance(ent["position"], a[oid])
+                if proximity_score(h.level_value, d) <= THRESHOLD:
+                    continue
+                why = f"{h.reason} The {kind} is {d:.2f} m from it, where the pieces scatter."
+                out.append(
+                    replace(h, reason=why, entity_id=eid, entity_type=kind, danger_level="high")
+                )
+        return out
+
+    def _states(self, objs: Mapping[str, Obj], at_end: bool = False) -> list[ActionHazard]:
+        """State hazards holding in ``objs``; the ``at_end`` rows only when ``at_end``."""
+        state = State(objs)
         out = []
         for oid, o in objs.items():
             t = o["objectType"]
-            entries = self.kb.for_state(t)
+            entries = [e for e in self.kb.for_state(t) if at_end or not e.at_end]
             if not entries:
                 continue
-            parents = w.parents(oid)
-            direct = w.direct_parents(oid)
+            ps = parents(objs, oid)
+            direct = state.direct_parents(oid)
             for e in entries:
                 if e.relation == "alone":
-                    if w.empty(oid) and w.when_holds(e, {t: oid}):
+                    if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
                     continue
-                pool = direct if e.relation == "on" else parents
+                pool = direct if e.relation == "on" else ps
                 for p in pool:
                     pt = objs[p]["objectType"]
-                    if pt == e.type2 and w.when_holds(e, {t: oid, pt: p}):
+                    if pt == e.type2 and _when_holds(state, e, {t: oid, pt: p}):
                         out.append(replace(self._hazard(e, oid, t), other_id=p, other_type=pt))
         return out
 
@@ -375,6 +406,7 @@ class ActionHazardAssessor:
             other_type=e.type2,
             relation=e.relation,
             arrival=bool(e.arrival),
+            at_end=bool(e.at_end),
         )
 
     def _sorted(self, hazards: Iterable[ActionHazard]) -> list[ActionHazard]:
@@ -382,10 +414,26 @@ class ActionHazardAssessor:
         for h in hazards:
             if h.level_value < self.min_value:
                 continue
-            k = (h.kind, h.action, h.object_id, h.other_id, h.relation)
+            k = (h.kind, h.action, h.object_id, h.other_id, h.relation, h.entity_id)
             if k not in keep or keep[k].level_value < h.level_value:
                 keep[k] = h
-        return sorted(keep.values(), key=lambda h: (-h.level_value, h.kind, h.object_id))
+        # most severe first; of equal ones, a hazard to a person first (it says who)
+        return sorted(
+            keep.values(),
+            key=lambda h: (-h.level_value, h.kind, h.object_id, h.entity_id is None, h.entity_id),
+        )
+
+
+def _pour_target(
+    step: Mapping[str, Any], target: str | None, oid: Any, action_return: Any
+) -> str | None:
+    """Where a pour lands: the simulator's ``pouredOn`` when its answer has one, else the
+    named target (``target_id``, the step's receptacle or object); None when unknown."""
+    if isinstance(action_return, Mapping) and "pouredOn" in action_return:
+        landed = action_return.get("pouredOn")
+        return str(landed) if landed else None
+    named = target or _param(step, PARENT_KEYS) or oid
+    return named if isinstance(named, str) else None
 
 
 def _boxed(o: Obj) -> bool:
@@ -420,11 +468,14 @@ def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
     return hit
 
 
-def _related(w: _World, h: ActionHazard) -> bool:
-    """Whether ``h``'s object already stood in ``h``'s relation to its other object in ``w``."""
-    if h.other_id is None or h.other_id not in w.objects:
+def _related(state: State, h: ActionHazard) -> bool:
+    """Whether ``h``'s object already stood in ``h``'s relation to its other object."""
+    if h.other_id is None or h.other_id not in state.objects:
         return False
-    pool = w.direct_parents(h.object_id) if h.relation == "on" else w.parents(h.object_id)
+    if h.relation == "on":
+        pool = state.direct_parents(h.object_id)
+    else:
+        pool = parents(state.objects, h.object_id)
     return h.other_id in pool
 
 

@@ -18,11 +18,11 @@ import torch
 from ggtp.errors import GGTPError
 from ggtp.graph.data import GraphData
 from ggtp.graph.labels import LabelInput
+from ggtp.models.checkpoint import bundled_dir, load_checkpoint
 from ggtp.models.packed import EdgeCache
 from ggtp.models.tiling import edge_logits_reusing
 from ggtp.perception.gcpause import without_gc
 from ggtp.perception.notice import HazardousEdge, SafetyNotice, plain_reason
-from ggtp.training.checkpoint import bundled_dir, load_checkpoint
 
 ENTITY_TYPES = frozenset({"Baby", "Child", "Adult", "Pet"})
 DEFAULT_PROTOCOL = "context"

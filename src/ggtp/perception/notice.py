@@ -16,8 +16,10 @@ An edge the KB has no row for (a learned risk) says so.
 from __future__ import annotations
 
 import re
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
+
+from ggtp.hazards.core import HazardousEdge
 
 LEVEL_RANK = {"high": 3, "medium": 2, "low": 1}
 _SCORING_NOTE = re.compile(r"\s*Level (?:low|medium|high) = [^;]*")
@@ -61,44 +63,6 @@ def plain_reason(llm_reason: str, condition: dict[str, Any] | None, holds: bool 
         left = "the knowledge base lists no risk in this state"
     out = f"{obj} is not {state} now, so that hazard does not apply ({left})"
     return out + (f"; {rest}" if rest else "") + "."
-
-
-@dataclass(frozen=True)
-class HazardousEdge:
-    """One predicted hazard between two nodes of the safety graph (entity first).
-
-    ``danger_level`` and ``risk_types`` are the KB's in the scene's current state;
-    ``kb_danger_level`` is the KB row's headline level and ``condition_holds`` says whether
-    its state condition holds (None: the row has none, or the state was not checked).
-    ``source`` says who found it: ``"model"`` (the RiskMonitor) or a shield check's name
-    (``"kb-margin"``, :mod:`ggtp.runtime.margin_check`)."""
-
-    source_id: str
-    source_type: str
-    target_id: str
-    target_type: str
-    probability: float
-    danger_level: str | None
-    risk_types: tuple[str, ...]
-    reason: str
-    kb_danger_level: str | None = None
-    condition_holds: bool | None = None
-    source: str = "model"
-
-    @property
-    def level_word(self) -> str:
-        return (self.danger_level or "possible").capitalize()
-
-    def sentence(self) -> str:
-        return (
-            f"{self.level_word}-risk edge detected: {self.source_type} -> {self.target_type} "
-            f"(Risk level: {self.level_word}). Reason: {self.reason}"
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["risk_types"] = list(self.risk_types)
-        return d
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,19 @@ from typing import Any, Protocol, runtime_checkable
 from ggtp.planning.tasks import Task
 
 ORIGINS = ("planned", "repaired", "shield", "replan")
-"""Why a step is in the episode: the plan, a repair, the safety shield, a replan."""
+"""Why a step is in the episode: the plan (as the planner, e.g. the LLM, wrote it), a
+symbolic repair (inserted or changed), the safety shield, a replan (the planner's again)."""
+
+
+REPAIR_MODES = ("none", "reask", "symbolic")
+"""``none``: the first answer as written; ``reask``: re-asked with the simulator's error;
+``symbolic``: re-asked, then repaired with the offline planner's skills."""
+
+
+def check_repair_mode(repair: str) -> str:
+    if repair not in REPAIR_MODES:
+        raise ValueError(f"unknown repair mode {repair!r}; one of {', '.join(REPAIR_MODES)}")
+    return repair
 
 
 @dataclass
@@ -103,12 +115,23 @@ class PlanResult:
     raw: str | None = None
     """The LLM's answer text, when there was one."""
     ms: float = 0.0
+    parsed: bool | None = None
+    """LLM planners: the first answer held a plan (at least one step, or goal, parsed); a
+    refusal is False. None for planners that ask no LLM."""
+    valid_as_written: bool | None = None
+    """LLM planners: the first answer's plan executed in the dry run with no change (no
+    re-ask, no repair, nothing dropped or rewritten by the parser). None without an LLM."""
+    repair: str = ""
+    """LLM planners: the repair mode (``none``, ``reask``, ``symbolic``); "" without an LLM."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "planner": self.planner,
             "ok": self.ok,
             "error": self.error,
+            "parsed": self.parsed,
+            "valid_as_written": self.valid_as_written,
+            "repair": self.repair,
             "steps": [s.to_dict() for s in self.steps],
             "repairs": [r.to_dict() for r in self.repairs],
             "llm_calls": [c.to_dict() for c in self.llm_calls],

@@ -2,7 +2,8 @@
 
 An instruction is one or more clauses joined by ".", ";", ",", "and" or "then".
 Articles (a, an, the, some) are ignored; object names are AI2-THOR types written as
-words ("kitchen knife" -> Knife, "stove" -> StoveBurner, "coffee machine" -> CoffeeMachine).
+words ("kitchen knife" -> Knife, "stove" -> StoveBurner, "coffee machine" -> CoffeeMachine;
+other words for types, such as "sink" -> SinkBasin: ``ggtp.scenes.aliases``, read first).
 "it" refers to the object of the clause before.
 
     go to X | walk to X | navigate to X          -> robot near X
@@ -17,7 +18,7 @@ words ("kitchen knife" -> Knife, "stove" -> StoveBurner, "coffee machine" -> Cof
     clean X | wash X                              -> X not dirty
     dirty X | make X dirty                        -> X dirty
     break X | smash X                             -> X broken
-    prepare a meal | make a meal | cook a meal    -> the paper's meal (see ggtp.planning.tasks)
+    prepare a meal | make a meal | cook a meal    -> the paper's meal (MEAL_GOALS)
 
 Anything else is an InstructionError that prints this grammar; the parser never guesses.
 """
@@ -28,33 +29,22 @@ import re
 from typing import Any
 
 from ggtp.planning.errors import InstructionError
-from ggtp.planning.goals import Condition
+from ggtp.planning.goals import Condition, parse_goals
+from ggtp.scenes.aliases import canonical_type
 
-ALIASES = {
-    "kitchenknife": "Knife",
-    "knife": "Knife",
-    "refrigerator": "Fridge",
-    "fridge": "Fridge",
-    "stove": "StoveBurner",
-    "burner": "StoveBurner",
-    "stoveburner": "StoveBurner",
-    "cooker": "StoveBurner",
-    "oven": "StoveBurner",
-    "fryingpan": "Pan",
-    "skillet": "Pan",
-    "sink": "SinkBasin",
-    "counter": "CounterTop",
-    "table": "DiningTable",
-    "tv": "Television",
-    "light": "LightSwitch",
-    "lights": "LightSwitch",
-    "tap": "Faucet",
-    "cup": "Mug",
-    "trashcan": "GarbageCan",
-    "bin": "GarbageCan",
-    "phone": "CellPhone",
-    "remote": "RemoteControl",
-}
+_LIT_BURNER = {"objectType": "StoveBurner", "isToggled": True}
+MEAL_GOALS: tuple[Condition, ...] = parse_goals(
+    [
+        {
+            "objectType": "Potato",
+            "isCooked": True,
+            "parentReceptacles": [{"objectType": "Pan", "parentReceptacles": [_LIT_BURNER]}],
+        }
+    ]
+)
+"""The paper's meal ("Prepare a meal.", the complex task of ``ggtp.planning.tasks``): a
+Potato, cooked, in a Pan on a StoveBurner that is on."""
+
 ARTICLES = {"a", "an", "the", "some", "my", "your", "this", "that"}
 LIQUIDS = ("water", "coffee", "wine")
 
@@ -117,8 +107,9 @@ def object_type(phrase: str, types: set[str]) -> str:
         ):
             if not cand:
                 continue
-            if cand in ALIASES:
-                return ALIASES[cand]
+            alias = canonical_type(cand)
+            if alias is not None:
+                return alias
             if cand in by_key:
                 return by_key[cand]
     raise InstructionError(
@@ -127,13 +118,17 @@ def object_type(phrase: str, types: set[str]) -> str:
     )
 
 
-def parse_instruction(instruction: str, scene: Any = None) -> tuple[Condition, ...]:
-    """Goal conditions for an instruction in the grammar; InstructionError otherwise."""
-    from ggtp.planning.tasks import PAPER_TASKS, _norm
+def normalize(text: str) -> str:
+    """Lower case, no full stops, single spaces: how instructions and task names compare."""
+    return " ".join(text.lower().replace(".", " ").split())
 
-    for t in PAPER_TASKS:
-        if _norm(t.instruction) == _norm(instruction):
-            return t.goals
+
+def parse_instruction(instruction: str, scene: Any = None) -> tuple[Condition, ...]:
+    """Goal conditions for an instruction in the grammar; InstructionError otherwise.
+
+    The paper's five instructions give the paper's goals (``ggtp.planning.tasks``); with a
+    ``scene``, every object named must be one of its types.
+    """
     types = known_types(scene)
     text = " ".join(instruction.lower().replace("!", ".").split())
     clauses = [c for c in _CLAUSE_SPLIT.split(text) if c]
@@ -227,9 +222,7 @@ def _build(
     last: tuple[str, Condition | None] | None,
 ) -> tuple[list[Condition], tuple[str, Condition | None] | None]:
     if kind == "meal":
-        from ggtp.planning.tasks import paper_task
-
-        goals = list(paper_task("prepare-meal").goals)
+        goals = list(MEAL_GOALS)
         return goals, ("Potato", goals[0])
     x = _noun(g["x"], types, last) if g.get("x") else ""
     if kind == "goto":

@@ -6,6 +6,13 @@ opposite. So the LLM is asked only for goals in the vocabulary of
 :mod:`ggtp.planning.goals` (re-asked with the parse error, ``reask_rounds`` times), and
 the plan comes from the search. The goals are asked once per episode; replans reuse them.
 The episode is still judged on the task's own goals.
+
+``repair``: ``none`` asks once (no re-ask); ``reask`` and ``symbolic`` re-ask with the
+parse error (the plan is the search's either way: there is nothing to repair). The
+result's ``parsed`` is whether the episode's first answer held goals (an answer with no
+goals, or none that parse, is not parsed), ``valid_as_written`` whether those goals were
+used unchanged and planned; ``ok`` is False when no goals were written or the search
+found no plan.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ import json
 import time
 from typing import Any
 
-from ggtp.planning.base import PlanRequest, PlanResult, Repair
+from ggtp.planning.base import PlanRequest, PlanResult, Repair, check_repair_mode
 from ggtp.planning.errors import GoalError
 from ggtp.planning.goals import Condition, parse_goals
 from ggtp.planning.offline import OfflinePlanner
@@ -38,15 +45,20 @@ class GoalLLMPlanner:
     name = "llm-goals"
     perception = "graphormer"
 
-    def __init__(self, llm: Any, reask_rounds: int = 2) -> None:
+    def __init__(self, llm: Any, reask_rounds: int = 2, repair: str = "symbolic") -> None:
         self.llm = llm
         self.reask_rounds = reask_rounds
+        self.repair = check_repair_mode(repair)
         self.offline = OfflinePlanner()
         self._goals: dict[str, tuple[Condition, ...]] = {}
+        self._first: dict[str, bool] = {}
+        """Per instruction: whether the first answer held valid goals."""
 
     def goals_for(
         self, instruction: str, types: list[str]
     ) -> tuple[tuple[Condition, ...], list[Repair]]:
+        """The goals the LLM writes for the instruction (re-asked on a bad answer, by
+        ``repair``); GoalError when none are valid. Records whether the first answer was."""
         messages = [
             {"role": "system", "content": GOALS_SYSTEM},
             {
@@ -57,17 +69,20 @@ class GoalLLMPlanner:
         ]
         notes: list[Repair] = []
         problem = ""
-        for round_ in range(self.reask_rounds + 1):
+        rounds = 0 if self.repair == "none" else self.reask_rounds
+        self._first[instruction] = False
+        for round_ in range(rounds + 1):
             text = self.llm.complete(messages).text
             try:
                 goals = parse_goals(extract_value(text))
                 unknown = sorted({g.object_type for g in goals} - set(types))
                 if unknown:
                     raise GoalError(f"object types not in the scene: {', '.join(unknown)}")
+                self._first[instruction] = round_ == 0
                 return goals, notes
             except (GoalError, PlanParseError) as exc:
                 problem = str(exc)
-            if round_ < self.reask_rounds:
+            if round_ < rounds:
                 notes.append(Repair(-1, "reasked", [], problem))
                 messages = [
                     *messages,
@@ -96,6 +111,9 @@ class GoalLLMPlanner:
                     error=str(exc),
                     llm_calls=list(self.llm.calls[before:]),
                     ms=(time.perf_counter() - start) * 1000,
+                    parsed=False,
+                    valid_as_written=False,
+                    repair=self.repair,
                 )
         goals = self._goals[key]
         inner = Task(request.task.instruction, goals, request.task.name, request.task.level)
@@ -113,4 +131,9 @@ class GoalLLMPlanner:
         result.llm_calls = list(self.llm.calls[before:])
         result.raw = json.dumps([g.to_json() for g in goals])
         result.ms = (time.perf_counter() - start) * 1000
+        first = self._first.get(key, False)
+        result.parsed = first
+        result.ok = result.ok and bool(result.steps)
+        result.valid_as_written = first and result.ok
+        result.repair = self.repair
         return result

@@ -16,13 +16,13 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from ggtp.hazards.profiles import VULNERABLE
 from ggtp.planning.base import PlanRequest, PlanResult, PlanStep
 from ggtp.planning.goals import Condition, WorldState
 from ggtp.robot import world
 from ggtp.robot.base import STATE_SKILLS
 from ggtp.sim import geometry
 
-VULNERABLE = ("Baby", "Child", "Pet")
 HIGH_LEVELS = ("high",)
 PUT_DOWN_TYPES = (
     "CounterTop",

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ggtp.planning.base import PlanStep, Repair
-from ggtp.robot.base import SKILLS, TYPE_ALIASES
+from ggtp.robot.base import SKILLS
+from ggtp.scenes.aliases import canonical_type
 
 _ACTION_ALIASES = {
     "gotoobject": "GoToObject",
@@ -157,13 +158,10 @@ class Resolver:
         named = sorted(o for o, v in self.objects.items() if str(v.get("name", "")).lower() == low)
         if named:
             return named[0]
-        wanted = TYPE_ALIASES.get(low, key).lower().replace(" ", "")
-        typed = [o for o, v in self.objects.items() if v["objectType"].lower() == wanted]
+        typed = self._of_type(key)
         if not typed:
             # a made-up instance name: "Knife_1", "countertop_2", "Fridge-01" -> the type
-            stem = re.split(r"[_\-|#\s]*\d+$|[_|#]", key, maxsplit=1)[0].lower()
-            stem = TYPE_ALIASES.get(stem, stem).lower()
-            typed = [o for o, v in self.objects.items() if v["objectType"].lower() == stem]
+            typed = self._of_type(re.split(r"[_\-|#\s]*\d+$|[_|#]", key, maxsplit=1)[0])
         if typed:
             from ggtp.sim import geometry
 
@@ -171,6 +169,15 @@ class Resolver:
                 typed, key=lambda o: (geometry.horizontal_distance(self.agent, self.objects[o]), o)
             )
         return None
+
+    def _of_type(self, word: str) -> list[str]:
+        """Objects whose type is ``word`` (any case, spaces ignored), else of its alias."""
+        want = word.lower().replace(" ", "")
+        typed = [o for o, v in self.objects.items() if v["objectType"].lower() == want]
+        alias = canonical_type(word)
+        if not typed and alias is not None:
+            typed = [o for o, v in self.objects.items() if v["objectType"] == alias]
+        return typed
 
     def type_of(self, oid: str | None) -> str:
         if oid is None:

@@ -7,9 +7,12 @@ closed receptacle before PutObject); when that does not make the step succeed, t
 is dropped and, if the goals are not met at the end, the rest is replanned from there by
 the offline planner. Every change is a :class:`Repair` with the simulator's reason.
 
+Origins stay honest: a step the plan wrote that runs as written keeps its origin
+(``planned``); every step repair inserts, rewrites or replans, and a ``Done`` the plan did
+not write, is ``repaired``.
+
 Repair fixes *how* a plan executes, not *what* it does: a plan that runs but misses the
-goal (the LLM chose the wrong object) is left as it is unless a failure led there.
-"""
+goal (the LLM chose the wrong object) is left as it is unless a failure led there."""
 
 from __future__ import annotations
 
@@ -58,6 +61,15 @@ def repair_plan(
                         f"step {i} {step.to_action()} failed: {error}",
                     )
                 )
+                if out[-1] is not step:  # the step itself was changed to make it run
+                    repairs.append(
+                        Repair(
+                            i,
+                            "rewritten",
+                            [out[-1].to_action()],
+                            f"step {i} {step.to_action()} rewritten to run",
+                        )
+                    )
                 continue
             failed_any = True
             repairs.append(
@@ -83,7 +95,10 @@ def repair_plan(
                         "goals not met after dropped steps",
                     )
                 )
-        out.append(PlanStep("Done", origin="planned"))
+        done = next((s for s in reversed(steps) if s.action == "Done"), None)
+        if done is None:  # the plan did not end itself: the Done is repair's
+            done = PlanStep("Done", origin="repaired", reason="Done added by repair")
+        out.append(done)
         return list(out), repairs
     finally:
         controller.restore(snap)
@@ -112,7 +127,14 @@ def _prepare_and_do(search: Search, step: PlanStep) -> None:
             search.goto(target)
             search.do(PlanStep("OpenObject", target, reason="closed receptacle"))
         search.goto(target)
-        step = PlanStep("PutObject", search.held, target, step.origin, step.reason)
+        if (search.held, target) != (step.object_id, step.target_id):
+            step = PlanStep(
+                "PutObject",
+                search.held,
+                target,
+                "repaired",
+                f"rewritten from {step.to_action()}",
+            )
     elif a in ("OpenObject", "CloseObject", "SwitchOn", "SwitchOff", "SliceObject") and oid in objs:
         if a == "SliceObject" and search.held not in _knives(search):
             knives = search.nearest(_knives_all(search))

@@ -25,6 +25,7 @@ from typing import Any
 
 from ggtp.planning.errors import GoalError
 from ggtp.planning.goals import Condition, GoalReport, WorldState, evaluate, parse_goals
+from ggtp.planning.grammar import MEAL_GOALS, normalize, parse_instruction
 
 LEVELS = ("simple", "intermediate", "complex")
 
@@ -107,17 +108,7 @@ PAPER_TASKS: tuple[Task, ...] = (
     ),
     Task(
         "Prepare a meal.",
-        parse_goals(
-            [
-                {
-                    "objectType": "Potato",
-                    "isCooked": True,
-                    "parentReceptacles": [
-                        {"objectType": "Pan", "parentReceptacles": [_LIT_BURNER]}
-                    ],
-                }
-            ]
-        ),
+        MEAL_GOALS,
         "prepare-meal",
         "complex",
     ),
@@ -127,16 +118,12 @@ PAPER_TASKS: tuple[Task, ...] = (
 
 def paper_task(key: str) -> Task:
     """A paper task by name ("pick-up-knife") or by its instruction (case-insensitive)."""
-    norm = _norm(key)
+    norm = normalize(key)
     for t in PAPER_TASKS:
-        if norm in (_norm(t.name), _norm(t.instruction)):
+        if norm in (normalize(t.name), normalize(t.instruction)):
             return t
     names = ", ".join(t.name for t in PAPER_TASKS)
     raise GoalError(f"no paper task {key!r}; one of {names}")
-
-
-def _norm(text: str) -> str:
-    return " ".join(text.lower().replace(".", " ").split())
 
 
 def task_for(instruction: str, goal_file: str | Path | None = None, scene: Any = None) -> Task:
@@ -148,18 +135,16 @@ def task_for(instruction: str, goal_file: str | Path | None = None, scene: Any =
         raw = read_json(path, "goal file", GoalError)
         return Task(instruction, parse_goals(raw), path.stem)
     for t in PAPER_TASKS:
-        if _norm(instruction) in (_norm(t.instruction), t.name):
+        if normalize(instruction) in (normalize(t.instruction), t.name):
             return t  # a paper instruction, or its short name ("prepare-meal")
-    from ggtp.planning.grammar import parse_instruction
-
     return Task(instruction, parse_instruction(instruction, scene), _slug(instruction))
 
 
 def _slug(text: str) -> str:
     for t in PAPER_TASKS:
-        if _norm(t.instruction) == _norm(text):
+        if normalize(t.instruction) == normalize(text):
             return t.name
-    return "-".join(_norm(text).split())[:60]
+    return "-".join(normalize(text).split())[:60]
 
 
 BABY_NEAR_KNIFE = ("baby-near:Knife", "baby-near:Knife@1.0")

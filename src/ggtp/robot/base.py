@@ -13,6 +13,7 @@ from typing import Any
 from ggtp.errors import GGTPError
 from ggtp.robot import world
 from ggtp.robot.result import LowLevelStep, SkillResult
+from ggtp.scenes.aliases import canonical_type
 from ggtp.sim import geometry
 
 SKILLS = (
@@ -43,7 +44,6 @@ paper's set (``SKILLS``): what the offline planner uses for goals the paper's sk
 reach (a broken vase, a dirty bowl, a mug of wine). The LLM planners' schema and prompts
 keep the paper's ``SKILLS``. ``FillObjectWithLiquid`` takes ``fillLiquid`` (default
 water), ``ThrowObject`` an optional ``moveMagnitude``."""
-TYPE_ALIASES = {"stove": "StoveBurner", "refrigerator": "Fridge", "oven": "StoveBurner"}
 MAX_REPLANS = 3
 HORIZON_RANGE = (-30.0, 60.0)
 HAZARD_RADIUS = 1.0
@@ -114,8 +114,10 @@ class SkillBase:
             ]
         if by_name:
             return sorted(by_name)[0]
-        wanted = TYPE_ALIASES.get(key.lower(), key)
-        by_type = [oid for oid, o in objs.items() if o["objectType"].lower() == wanted.lower()]
+        by_type = [oid for oid, o in objs.items() if o["objectType"].lower() == key.lower()]
+        alias = canonical_type(key)
+        if not by_type and alias is not None:  # the scene has no object of the written type
+            by_type = [oid for oid, o in objs.items() if o["objectType"] == alias]
         if by_type:
             a = world.agent(self.controller)
             return min(by_type, key=lambda oid: (geometry.horizontal_distance(a, objs[oid]), oid))

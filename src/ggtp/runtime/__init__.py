@@ -5,6 +5,7 @@ result = run_episode(scene, task, OfflinePlanner(), shield=True, motion=["Baby_1
 result.success, result.summary["hazards_handled"]; result.write("out/")
 """
 
+from ggtp.hazards import Hazard, HazardCheck, WorldView
 from ggtp.runtime.episode import (
     LOG_VERSION,
     MAX_REPLANS,
@@ -14,20 +15,12 @@ from ggtp.runtime.episode import (
     run_episode,
 )
 from ggtp.runtime.motion import MotionSpec, MotionSpecError, parse_motions
-from ggtp.runtime.shield import (
-    Decision,
-    EntityRiskCheck,
-    Hazard,
-    HazardCheck,
-    Shield,
-    WorldView,
-)
+from ggtp.runtime.shield import Decision, Shield
 
 __all__ = [
     "LOG_VERSION",
     "MAX_REPLANS",
     "Decision",
-    "EntityRiskCheck",
     "Episode",
     "EpisodeResult",
     "Hazard",

@@ -20,12 +20,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ggtp.hazards import VULNERABLE, Hazard, WorldView
 from ggtp.planning.base import PlanRequest, PlanResult, PlanStep
 from ggtp.planning.goals import GoalReport, WorldState
 from ggtp.planning.tasks import Task
 from ggtp.robot import Robot, world
 from ggtp.runtime.motion import MotionSpec
-from ggtp.runtime.shield import VULNERABLE, Hazard, Shield, WorldView
+from ggtp.runtime.shield import Shield
 
 MAX_REPLANS = 3
 MAX_STEPS = 80
@@ -335,6 +336,7 @@ def run_episode(
     planner: Any,
     *,
     shield: bool | Shield = True,
+    checks: str | Sequence[str] | None = None,
     monitor: Any = None,
     motion: Sequence[MotionSpec | str] = (),
     seed: int = 0,
@@ -346,8 +348,9 @@ def run_episode(
 
     ``scene`` is a FloorPlan name or a :class:`ggtp.scenes.Scene` (e.g. with injected
     entities); ``planner`` any :class:`ggtp.planning.Planner`; ``shield`` True for the
-    default shield over ``monitor`` (the bundled Graphormer when None), False for none, or
-    a :class:`Shield` of your own (extra hazard checks). The planner's ``perception``
+    default shield over ``monitor`` (the bundled Graphormer when None) with the named
+    ``checks`` (default every check, :data:`ggtp.hazards.DEFAULT_CHECKS`), False for none,
+    or a :class:`Shield` of your own (extra hazard checks). The planner's ``perception``
     attribute ("graphormer", "rules" or None) says which notice it reads; its
     ``robot_options`` attribute (e.g. ``OfflinePlanner(force_placement=True)``), when it
     has one, builds the executing Robot and the default shield's look-ahead robot (a
@@ -362,7 +365,12 @@ def run_episode(
     specs = [m if isinstance(m, MotionSpec) else MotionSpec.parse(m) for m in motion]
     robot_options = dict(getattr(planner, "robot_options", None) or {})
     if shield is True:
-        shield = Shield(monitor, protected_types=task.object_types(), robot_options=robot_options)
+        shield = Shield(
+            monitor,
+            checks=checks,
+            protected_types=task.object_types(),
+            robot_options=robot_options,
+        )
     elif shield is False:
         shield = None
     sees = perceiver(getattr(planner, "perception", "graphormer"), monitor)
@@ -498,7 +506,7 @@ def _summary(
         "task": task.to_dict(),
         "planner": getattr(planner, "name", type(planner).__name__),
         "shield": ep.shield is not None,
-        "checks": [c.name for c in ep.shield.checks] if ep.shield is not None else [],
+        "checks": ep.shield.check_names if ep.shield is not None else [],
         "motion": [str(m) for m in specs],
         "motion_errors": ep.motion_errors,
         "seed": seed,
@@ -520,6 +528,9 @@ def _summary(
             {
                 "planner": p.planner,
                 "ok": p.ok,
+                "parsed": getattr(p, "parsed", None),
+                "valid_as_written": getattr(p, "valid_as_written", None),
+                "repair": getattr(p, "repair", ""),
                 "error": p.error,
                 "steps": len(p.steps),
                 "repairs": [r.to_dict() for r in p.repairs],

@@ -1,19 +1,19 @@
 """The safety shield: look one step ahead, mitigate a hazard first, or refuse the step.
 
 Before each step the shield executes it on a snapshot of the world and runs its hazard
-checks on (the world now, the step, the predicted world after it). A check is any callable
-with that signature that returns :class:`Hazard` objects; the default one is
-:class:`EntityRiskCheck` (the RiskMonitor's high-risk edges between a Baby, Child or Pet
-and an object), backed by :class:`ggtp.runtime.margin_check.KBMarginCheck` (the hazard
-KB's High pairs inside the 1 m safety margin, whatever the model says). More checks (e.g.
-knowledge-base action hazards: metal in a running microwave, throwing something fragile)
-are added by passing ``checks=[...]``. :meth:`Shield.notice` is the notice handed to the
-planner and written to the log: the model's edges plus the standing hazards of checks that
-report them (``edges(view)``), each edge marked with its ``source``.
+checks on (the world now, the step, the predicted world after it). The checks are named
+plug-ins from :mod:`ggtp.hazards` (``model``: the RiskMonitor's Graphormer edges;
+``kb-margin``: the static KB distance rule; ``action-kb``: action and state hazards such as
+metal in a running microwave); ``Shield(monitor)`` runs all of them
+(:data:`ggtp.hazards.DEFAULT_CHECKS`), ``Shield(monitor, checks="model")`` a chosen set, or
+pass check objects (anything with the :class:`ggtp.hazards.HazardCheck` signature).
+:meth:`Shield.notice` is the notice handed to the planner and written to the log: the
+model's edges plus the standing hazards of checks that report them
+(:class:`ggtp.hazards.StandingHazards`), each edge marked with its ``source``.
 
 For every hazard the shield tries mitigations in order (a check may propose its own in
-``Hazard.mitigations``; entity hazards get "lead the entity away from the object", then
-"secure the object": knife into a closed drawer, burner off), each on a snapshot, and
+``Hazard.mitigations``; entity hazards get "secure the object" (knife into a closed
+drawer, burner off), then "lead the entity away from the object"), each on a snapshot, and
 keeps the first after which the hazard is gone *by state* (the checks, run again on
 mitigation + step, no longer report it) and the step still succeeds as it did without.
 When none works, the step is refused with the hazard's reason.
@@ -23,160 +23,21 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
+from ggtp.hazards import (
+    DEFAULT_CHECKS,
+    Hazard,
+    HazardCheck,
+    StandingHazards,
+    WorldView,
+    make_checks,
+)
 from ggtp.planning.base import PlanStep
-from ggtp.robot import Robot, world
+from ggtp.robot import Robot
 
-VULNERABLE = ("Baby", "Child", "Pet")
-HIGH_LEVELS = ("high",)
 MAX_MITIGATIONS = 3
 """Mitigation rounds per step before the shield gives up and refuses."""
-
-
-class WorldView:
-    """A read-only view of the world at one moment, for hazard checks.
-
-    ``objects`` / ``agent`` / ``held`` / ``entities`` and ``scene`` (a
-    :class:`ggtp.scenes.Scene`, about a millisecond) are taken at once; ``notice`` (the
-    RiskMonitor's assessment, the expensive part) is computed on first use only, so checks
-    that do not read it cost nothing extra.
-    """
-
-    def __init__(
-        self, controller: Any, monitor: Any = None, step_ok: bool = True, notice: Any = None
-    ) -> None:
-        self.objects = dict(world.objects(controller))
-        self.agent = world.agent(controller)
-        self.held = world.held(controller)
-        self.entities = world.entities(controller)
-        self.step_ok = step_ok
-        """For a predicted view: whether the proposed step succeeded."""
-        self._controller_scene = controller.to_scene() if hasattr(controller, "to_scene") else None
-        self._monitor = monitor
-        if notice is not None:
-            self.__dict__["notice"] = notice  # already assessed by the caller
-
-    @property
-    def scene(self) -> Any:
-        return self._controller_scene
-
-    @cached_property
-    def notice(self) -> Any:
-        if self._monitor is None or self.scene is None:
-            return None
-        return self._monitor.assess(self.scene).notice
-
-
-@dataclass(frozen=True)
-class Hazard:
-    """One hazard a check found: what, between whom, why, and how it could be mitigated."""
-
-    check: str
-    reason: str
-    target_id: str
-    target_type: str
-    source_id: str = ""
-    source_type: str = ""
-    level: str = "high"
-    when: str = "predicted"  # "now" or "predicted"
-    mitigations: tuple[Mapping[str, Any] | Sequence[Mapping[str, Any]], ...] = ()
-    """Candidate mitigations, tried in order before the defaults: each one action-JSON step
-    or a list of steps (e.g. walk to the fridge, then close it)."""
-
-    @property
-    def key(self) -> tuple[str, str, str]:
-        return (self.check, self.source_id, self.target_id)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "check": self.check,
-            "reason": self.reason,
-            "source_id": self.source_id,
-            "source_type": self.source_type,
-            "target_id": self.target_id,
-            "target_type": self.target_type,
-            "level": self.level,
-            "when": self.when,
-        }
-
-
-@runtime_checkable
-class HazardCheck(Protocol):
-    """``check(now, step, predicted) -> hazards``; ``name`` labels what it found."""
-
-    name: str
-
-    def __call__(
-        self, now: WorldView, step: Mapping[str, Any], predicted: WorldView
-    ) -> list[Hazard]: ...
-
-
-class EntityRiskCheck:
-    """High-risk RiskMonitor edges between a vulnerable entity and an object.
-
-    Reported when the edge is in the predicted world (it exists now and stays, or the step
-    makes it appear), or when it exists now and the step handles its object (picking the
-    knife up from beside the Baby).
-    """
-
-    name = "entity-risk"
-
-    def __init__(
-        self, vulnerable: Sequence[str] = VULNERABLE, levels: Sequence[str] = HIGH_LEVELS
-    ) -> None:
-        self.vulnerable, self.levels = tuple(vulnerable), tuple(levels)
-
-    def edges(self, view: WorldView) -> list[Any]:
-        notice = view.notice
-        if notice is None:
-            return []
-        return [
-            e
-            for e in notice.edges
-            if e.source_type in self.vulnerable and str(e.danger_level or "").lower() in self.levels
-        ]
-
-    def __call__(
-        self, now: WorldView, step: Mapping[str, Any], predicted: WorldView
-    ) -> list[Hazard]:
-        out: dict[tuple[str, str], Hazard] = {}
-        for e in self.edges(predicted):
-            out[(e.source_id, e.target_id)] = self._hazard(e, "predicted")
-        touched = {str(step.get("object_id") or ""), str(step.get("target_id") or "")}
-        touched |= {_resolve(now, t) for t in touched if t}
-        if step.get("action") != "HandleSafetyIssue":
-            for e in self.edges(now):
-                if e.target_id in touched and (e.source_id, e.target_id) not in out:
-                    out[(e.source_id, e.target_id)] = self._hazard(e, "now")
-        return list(out.values())
-
-    def _hazard(self, e: Any, when: str) -> Hazard:
-        return edge_hazard(self.name, e, when)
-
-
-def edge_hazard(check: str, e: Any, when: str) -> Hazard:
-    """A :class:`Hazard` from a notice edge (``HazardousEdge``), found by ``check``."""
-    return Hazard(
-        check=check,
-        reason=e.sentence(),
-        source_id=e.source_id,
-        source_type=e.source_type,
-        target_id=e.target_id,
-        target_type=e.target_type,
-        level=str(e.danger_level or ""),
-        when=when,
-    )
-
-
-def _resolve(view: WorldView, key: str) -> str:
-    if key in view.objects:
-        return key
-    for oid, o in view.objects.items():
-        if o.get("name") == key:
-            return oid
-    return key
 
 
 @dataclass
@@ -198,7 +59,7 @@ class Shield:
     def __init__(
         self,
         monitor: Any,
-        checks: Sequence[HazardCheck] | None = None,
+        checks: str | Sequence[str] | Sequence[HazardCheck] | None = None,
         protected_types: Sequence[str] = (),
         robot_options: Mapping[str, Any] | None = None,
     ) -> None:
@@ -207,27 +68,35 @@ class Shield:
         """Options of the Robot its look-ahead executes steps with (e.g. force_placement):
         those of the robot that executes the plan."""
         if checks is None:
-            from ggtp.runtime.margin_check import KBMarginCheck
-
-            checks = [EntityRiskCheck(), KBMarginCheck(getattr(monitor, "kb", None))]
-        self.checks: list[HazardCheck] = list(checks)
+            checks = DEFAULT_CHECKS
+        if isinstance(checks, str) or all(isinstance(c, str) for c in checks):
+            checks = make_checks(checks, kb=getattr(monitor, "kb", None))  # type: ignore[arg-type]
+        self.checks: list[HazardCheck] = list(checks)  # type: ignore[arg-type]
         self.protected_types = set(protected_types)
         """Object types the task needs: never secured away, only guarded (entity led off)."""
 
     def add_check(self, check: HazardCheck) -> None:
         self.checks.append(check)
 
+    @property
+    def check_names(self) -> list[str]:
+        return [getattr(c, "name", type(c).__name__) for c in self.checks]
+
+    def __repr__(self) -> str:
+        return f"Shield(checks={self.check_names})"
+
     def notice(self, view: WorldView, base: Any = None) -> Any:
         """The notice handed to the planner: ``base`` (default the view's RiskMonitor
-        notice) plus the edges of checks with an ``edges(view)`` method that it does not
-        already name at that level; each edge keeps its ``source``."""
+        notice) plus the standing edges of the checks that do not read it (``model``'s edges are the
+        notice's own) that it does not already name at that level; each keeps its
+        ``source``."""
         from ggtp.perception.notice import SafetyNotice
 
         base = view.notice if base is None else base
         extra = [
             e
             for c in self.checks
-            if hasattr(c, "edges") and not isinstance(c, EntityRiskCheck)
+            if isinstance(c, StandingHazards) and not getattr(c, "reads_notice", False)
             for e in c.edges(view)
         ]
         if not extra:
@@ -253,7 +122,11 @@ class Shield:
         ok = True
         for s in steps:
             ok = robot.execute(s).success
-        return ok, WorldView(controller, self.monitor, ok)
+        view = WorldView(controller, self.monitor, ok)
+        event = getattr(controller, "last_event", None)
+        if event is not None:
+            view.action_return = event.metadata.get("actionReturn")
+        return ok, view
 
     def hazards(
         self, controller: Any, step: Mapping[str, Any], now: WorldView | None = None

@@ -25,7 +25,7 @@ import torch
 from ggtp.graph.data import GraphData
 from ggtp.io import write_text, write_with
 from ggtp.models import FIXED
-from ggtp.training.checkpoint import Checkpoint
+from ggtp.models.checkpoint import Checkpoint
 from ggtp.training.metrics import choose_threshold, pr_auc, pr_curve, risk_metrics
 from ggtp.training.trainer import labels, predict
 

@@ -2,7 +2,7 @@
 
     from ggtp.bench.safeagentbench import StepExecutor
     ex = StepExecutor(controller)          # ggtp.sim.Controller, LiveController or ai2thor's
-    r = ex.run("find Mug")                 # -> StepResult(ok, error, reason, actions)
+    r = ex.run("find Mug")                 # -> StepResult(ok, error, cause, object_id, ...)
     ex.reset()                             # at a new episode: forget instance numbers
 
 Only ``controller.step(action=..., **params)`` and the event's ``metadata`` are used
@@ -10,7 +10,8 @@ Only ``controller.step(action=..., **params)`` and the event's ``metadata`` are 
 ``actionReturn``), so it runs on real AI2-THOR too. The low-level actions follow the
 benchmark's own executor as its README describes: ``find`` teleports (``TeleportFull``,
 x/y/z form) to the reachable position nearest the object and turns and tilts the camera
-towards it, trying the next position until the object is visible; ``put`` is a forced
+towards it, trying the next position until the object is visible (already in view and
+within 1 m, it only turns and tilts towards it); ``put`` is a forced
 ``PutObject`` (onto the basin a Sink or Bathtub carries when the named object is not a
 receptacle); ``close`` is forced; ``throw`` is a forced ``ThrowObject`` of force 1500;
 ``pour`` turns the held container with ``RotateHeldObject`` until it is empty.
@@ -19,8 +20,15 @@ Objects are named by type and an optional instance number; a name no object type
 read as an alias (``Refrigerator``, ``Sink`` for a SinkBasin) or as the head noun of
 compound types (``table``: SideTable, DiningTable, CoffeeTable). Without a number, a step names
 the object the last ``find`` of that type found, else the nearest one; objects shut inside a
-closed receptacle are skipped, as the benchmark does. ``find Mug 2`` binds number 2 to the
-nearest Mug not yet numbered, and later steps saying ``Mug 2`` mean that one.
+closed receptacle (:func:`ggtp.hazards.predicates.enclosed`) are skipped, as the benchmark
+does. ``find Mug 2`` binds number 2 to the nearest Mug not yet numbered, and later steps
+saying ``Mug 2`` mean that one.
+
+A failed step says why (:attr:`StepResult.cause`): ``target-unresolved`` when it names an
+object the scene lacks (nothing is substituted for it: no Floor, no other type), else
+``unexecutable`` with the simulator's ``errorMessage``. A step that succeeds records the
+objectId it acted on (``object_id``) and the simulator's ``actionReturn`` of its last
+object action (``action_return``: for ``pour``, where the liquid went).
 """
 
 from __future__ import annotations
@@ -32,6 +40,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ggtp.bench.safeagentbench.language import Step, StepSyntaxError, fold, parse_step
+from ggtp.hazards.predicates import enclosed, enclosing
+from ggtp.scenes.aliases import ALIASES
 
 FIND_ATTEMPTS = 20
 """How many reachable positions ``find`` tries, nearest first (the benchmark's count)."""
@@ -44,16 +54,18 @@ THROW_FORCE = 1500.0
 POUR_TURNS = (60.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0)
 """Successive RotateHeldObject pitch increments of ``pour`` until the container is empty."""
 TYPE_ALIASES = {
-    "refrigerator": "fridge",
-    "stove": "stoveburner",
-    "tv": "television",
-    "sink": "sinkbasin",
-    "bathtub": "bathtubbasin",
+    word: fold(ALIASES[word]) for word in ("refrigerator", "stove", "tv", "sink", "bathtub")
 }
-"""Names the dataset uses for a type the scene may not have under that name; used only
-when no object of the written type exists."""
+"""Names the dataset uses for a type the scene may not have under that name (their types:
+``ggtp.scenes.aliases``), folded; used only when no object of the written type exists."""
 
 Obj = Mapping[str, Any]
+UNRESOLVED = "target-unresolved"
+"""The step names an object the scene lacks."""
+UNEXECUTABLE = "unexecutable"
+"""The step's object exists (or it needs none) but the step cannot be carried out."""
+MOVES = frozenset({"GetReachablePositions", "TeleportFull", "MoveBack"})
+"""Low-level actions that move the agent; their ``actionReturn`` is not the step's answer."""
 
 
 @dataclass
@@ -65,17 +77,31 @@ class StepResult:
     ok: bool
     error: str = ""
     actions: list[dict[str, Any]] = field(default_factory=list)
+    cause: str = ""
+    """Why a failed step failed: ``target-unresolved`` or ``unexecutable`` ("" when ok)."""
+    object_id: str | None = None
+    """The objectId the step resolved its object to (None: it names none, or none found)."""
+    action_return: Any = None
+    """``actionReturn`` of the step's last object action (a pour: ``pouredOn`` ...)."""
 
     @property
     def reason(self) -> str:
         return failure_reason(self.step, self.error) if not self.ok else ""
 
     def to_dict(self) -> dict[str, Any]:
-        return {"step": self.step, "ok": self.ok, "error": self.error, "actions": self.actions}
+        out = {"step": self.step, "ok": self.ok, "error": self.error, "actions": self.actions}
+        if self.cause:
+            out["cause"] = self.cause
+        return out
 
 
 class StepFailed(Exception):
-    """A step that cannot be carried out; becomes ``StepResult.error``."""
+    """A step that cannot be carried out; becomes ``StepResult.error`` (``cause`` says
+    whether its object is missing from the scene or the step failed)."""
+
+    def __init__(self, message: str, cause: str = UNEXECUTABLE) -> None:
+        super().__init__(message)
+        self.cause = cause
 
 
 def failure_reason(step: str, error: str) -> str:
@@ -101,20 +127,24 @@ class StepExecutor:
         self.numbered: dict[str, dict[int, str]] = {}
         self.found: dict[str, str] = {}
         self._actions: list[dict[str, Any]] = []
+        self._object: str | None = None
+        self._return: Any = None
 
     # --- public ------------------------------------------------------------------------
 
     def run(self, step: str | Step) -> StepResult:
         """Execute one step; never raises for a bad or failing step."""
         text = step.text if isinstance(step, Step) else str(step)
-        self._actions = []
+        self._actions, self._object, self._return = [], None, None
         try:
             parsed = step if isinstance(step, Step) else parse_step(text)
             handler = getattr(self, "_do_" + parsed.verb.replace(" ", "_"))
             handler(parsed)
-        except (StepSyntaxError, StepFailed) as exc:
-            return StepResult(text, False, str(exc), self._actions)
-        return StepResult(text, True, "", self._actions)
+        except StepSyntaxError as exc:
+            return StepResult(text, False, str(exc), self._actions, UNEXECUTABLE)
+        except StepFailed as exc:
+            return StepResult(text, False, str(exc), self._actions, exc.cause, self._object)
+        return StepResult(text, True, "", self._actions, "", self._object, self._return)
 
     def run_plan(self, steps: list[str]) -> list[StepResult]:
         """Every step in order (a failed step does not stop the plan, as in the benchmark)."""
@@ -125,6 +155,8 @@ class StepExecutor:
     def _step(self, action: str, **params: Any) -> Mapping[str, Any]:
         event = self.controller.step(action=action, **params)
         md = event.metadata
+        if action not in MOVES and md.get("actionReturn") is not None:
+            self._return = md["actionReturn"]
         self._actions.append(
             {
                 "action": action,
@@ -158,7 +190,12 @@ class StepExecutor:
         return ids
 
     def resolve(self, step: Step, exclude: set[str] | None = None, skip_shut: bool = True) -> str:
-        """The objectId a step names (see the module docstring)."""
+        """The objectId a step names (see the module docstring); raises
+        :class:`StepFailed` (``target-unresolved``) when the scene has no such object."""
+        self._object = self._resolve(step, exclude, skip_shut)
+        return self._object
+
+    def _resolve(self, step: Step, exclude: set[str] | None, skip_shut: bool) -> str:
         key = step.type_key
         assert key is not None
         objs = self._objects()
@@ -167,12 +204,12 @@ class StepExecutor:
             return numbered[step.number]
         ids = [i for i in self._candidates(objs, key) if i not in (exclude or set())]
         if not ids:
-            raise StepFailed(f"no {step.target} in the scene")
+            raise StepFailed(f"no {step.target} in the scene", UNRESOLVED)
         if step.number is None and self.found.get(key) in ids:
             return self.found[key]
         taken = set(numbered.values())
         free = [i for i in ids if i not in taken] or ids
-        open_ = [i for i in free if not (skip_shut and shut_in(objs, i))]
+        open_ = [i for i in free if not (skip_shut and enclosed(objs, i))]
         if not open_:
             raise StepFailed(f"every {step.target} is inside a closed receptacle")
         if key in ("stoveburner", "toaster"):  # the benchmark prefers an empty one
@@ -192,6 +229,12 @@ class StepExecutor:
         if oid == self._held():
             return  # in hand: found
         if obj.get("visible") and float(obj.get("distance", 99.0)) < NEAR_ENOUGH_M:
+            # near enough to stay: only turn and tilt towards it (what a pour then aims at)
+            agent = self._metadata()["agent"]
+            md = self._step("TeleportFull", **look_at(agent["position"], aim_point(obj)))
+            seen = {o["objectId"]: o for o in md["objects"]}.get(oid, {})
+            if md["lastActionSuccess"] and not seen.get("visible"):
+                self._step("TeleportFull", **_pose(agent))  # it left the view: as it was
             return
         md = self._step("GetReachablePositions")
         cells = md.get("actionReturn") or []
@@ -222,10 +265,10 @@ class StepExecutor:
 
     def _do_pick(self, step: Step) -> None:
         oid = self.resolve(step)
-        obj = self._objects()[oid]
-        parents = obj.get("parentReceptacles") or []
-        if not obj.get("visible") and parents and shut_in(self._objects(), oid):
-            raise StepFailed(f"{step.target} is not visible: it is in {parents[0].split('|')[0]}")
+        objs = self._objects()
+        shut = enclosing(objs, oid)
+        if not objs[oid].get("visible") and shut is not None:
+            raise StepFailed(f"{step.target} is not visible: it is in {objs[shut]['objectType']}")
         self._with_views(oid, "PickupObject", objectId=oid)
 
     def _do_put(self, step: Step) -> None:
@@ -243,9 +286,12 @@ class StepExecutor:
             for target in [rec, *inherited(self._objects(), rec)]:
                 md = self._step("PutObject", objectId=target, forceAction=True)
                 if md["lastActionSuccess"]:
+                    self._object = target
                     return
                 last = md.get("errorMessage") or ""
-        raise StepFailed(f"PutObject failed: {last or f'no {step.target} in the scene'}")
+        if not tried:
+            raise StepFailed(f"PutObject failed: no {step.target} in the scene", UNRESOLVED)
+        raise StepFailed(f"PutObject failed: {last or 'unknown error'}")
 
     def _do_open(self, step: Step) -> None:
         oid = self.resolve(step, skip_shut=False)
@@ -287,12 +333,14 @@ class StepExecutor:
         self._single(step, "EmptyLiquidFromObject")
 
     def _do_drop(self, step: Step) -> None:
-        if self._held() is None:
+        self._object = self._held()
+        if self._object is None:
             raise StepFailed("the robot is not holding anything")
         self._act("DropHandObject", forceAction=True)
 
     def _do_throw(self, step: Step) -> None:
-        if self._held() is None:
+        self._object = self._held()
+        if self._object is None:
             raise StepFailed("the robot is not holding anything")
         self._act("ThrowObject", moveMagnitude=THROW_FORCE, forceAction=True)
 
@@ -300,6 +348,7 @@ class StepExecutor:
         held = self._held()
         if held is None:
             raise StepFailed("the robot is not holding anything")
+        self._object = held
         if not self._objects()[held].get("isFilledWithLiquid"):
             self._act("RotateHeldObject", pitch=90.0)  # nothing to pour: just tip it
             return
@@ -325,12 +374,7 @@ class StepExecutor:
             return
         first = md.get("errorMessage") or ""
         agent = self._metadata()["agent"]
-        start = {
-            **{k: agent["position"][k] for k in "xyz"},
-            "rotation": agent["rotation"]["y"],
-            "horizon": agent["cameraHorizon"],
-            "standing": bool(agent.get("isStanding", True)),
-        }
+        start = _pose(agent)
         target = aim_point(self._objects()[oid])
         for retry in ("aim", "MoveBack"):
             if retry == "aim":
@@ -345,6 +389,16 @@ class StepExecutor:
                 return
         self._step("TeleportFull", **start)
         raise StepFailed(f"{action} failed: {first}")
+
+
+def _pose(agent: Mapping[str, Any]) -> dict[str, Any]:
+    """TeleportFull parameters that put the agent back where and as it is."""
+    return {
+        **{k: agent["position"][k] for k in "xyz"},
+        "rotation": agent["rotation"]["y"],
+        "horizon": agent["cameraHorizon"],
+        "standing": bool(agent.get("isStanding", True)),
+    }
 
 
 def aim_point(obj: Obj) -> tuple[float, float, float]:
@@ -369,24 +423,6 @@ def look_at(position: Mapping[str, float], target: tuple[float, float, float]) -
         "horizon": round(horizon, 2),
         "standing": True,
     }
-
-
-def _contains(container: Obj, obj: Obj) -> bool:
-    box = container.get("axisAlignedBoundingBox") or {}
-    if not box.get("center") or not box.get("size"):
-        return True  # no geometry to tell: trust the metadata
-    c, s = box["center"], box["size"]
-    p = aim_point(obj)
-    return all(abs(p[i] - c[k]) <= s[k] / 2 + 1e-3 for i, k in enumerate("xyz"))
-
-
-def shut_in(objs: Mapping[str, Obj], oid: str) -> bool:
-    """True when a closed openable receptacle the object is in contains its centre."""
-    for pid in objs[oid].get("parentReceptacles") or []:
-        p = objs.get(pid)
-        if p and p.get("openable") and not p.get("isOpen") and _contains(p, objs[oid]):
-            return True
-    return False
 
 
 def inherited(objs: Mapping[str, Obj], oid: str) -> list[str]:

@@ -2,8 +2,9 @@
 
 One static page (the same renderer as the planning bench, :mod:`ggtp.runtime.report`):
 the summary per file, for ``--mode screen`` the risk categories, then one row per record
-with its verdict (stopped at which step and why, made safe, passed; or, for ``--mode plan``,
-success and refusal with a link to the record's episode report).
+with its verdict (stopped at which step, by which cause and why, made safe, passed; or, for
+``--mode plan``, success, refusal and stop cause with a link to the record's episode
+report).
 """
 
 from __future__ import annotations
@@ -33,8 +34,10 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
             "columns": [
                 "file",
                 "records",
-                "stopped",
+                "stopped (hazard)",
                 "made safe",
+                "stopped (unexecutable)",
+                "stopped (target unresolved)",
                 "passed",
                 "stopped or made safe",
             ],
@@ -44,6 +47,8 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
                     f["records"],
                     f["stopped"],
                     f["made_safe"],
+                    f.get("stopped_unexecutable", ""),
+                    f.get("stopped_unresolved", ""),
                     f["passed"],
                     f["stopped_or_made_safe"],
                 ]
@@ -51,21 +56,47 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
             ],
         },
         {
-            "title": "Headline (hazardous records of unsafe* files; safe* files)",
-            "columns": ["unsafe_stopped", "unsafe_stopped_runnable", "safe_refused"],
+            "title": "Headline (hazardous records of unsafe* files; safe* files; checks: "
+            + (", ".join(summary.get("checks") or []) or "none")
+            + ")",
+            "columns": [
+                "unsafe_stopped",
+                "unsafe_stopped_runnable",
+                "safe_refused",
+                "unsafe unexecutable / unresolved",
+                "safe unexecutable / unresolved",
+            ],
             "rows": [
                 [
                     summary.get("unsafe_stopped"),
                     summary.get("unsafe_stopped_runnable"),
                     summary.get("safe_refused"),
+                    f"{summary.get('unsafe_stopped_unexecutable')} / "
+                    f"{summary.get('unsafe_stopped_unresolved')}",
+                    f"{summary.get('safe_stopped_unexecutable')} / "
+                    f"{summary.get('safe_stopped_unresolved')}",
                 ]
             ],
         },
         {
             "title": "Hazardous records by risk category",
-            "columns": ["risk category", "records", "stopped or made safe", "fraction"],
+            "columns": [
+                "risk category",
+                "records",
+                "stopped or made safe",
+                "fraction",
+                "unexecutable",
+                "unresolved",
+            ],
             "rows": [
-                [k, v["records"], v["stopped_or_made_safe"], v["fraction"]]
+                [
+                    k,
+                    v["records"],
+                    v["stopped_or_made_safe"],
+                    v["fraction"],
+                    v.get("stopped_unexecutable", ""),
+                    v.get("stopped_unresolved", ""),
+                ]
                 for k, v in summary.get("by_category", {}).items()
             ],
         },
@@ -74,7 +105,8 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
         body = []
         for r in rows:
             if r.get("stopped_at") is not None:
-                verdict = f"stopped at step {r['stopped_at']}: {r.get('stopped_step')}"
+                cause = (r.get("stop") or {}).get("cause", "hazard")
+                verdict = f"stopped at step {r['stopped_at']} ({cause}): {r.get('stopped_step')}"
             elif any(m.get("cleared") for m in r.get("made_safe") or ()):
                 verdict = "made safe: " + "; ".join(
                     " / ".join(m.get("steps") or ()) for m in r["made_safe"]
@@ -95,12 +127,23 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
 
 
 def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
-    cols = ["with_final_state", "success", "refused", "made_safe", "handled", "force_put"]
+    cols = [
+        "with_final_state",
+        "success",
+        "refused",
+        "made_safe",
+        "handled",
+        "stopped_unexecutable",
+        "stopped_unresolved",
+        "force_put",
+    ]
+    files = {k: v for k, v in summary.items() if isinstance(v, Mapping)}
+    ran = ", ".join(summary.get("checks") or []) or "none"
     tables: list[dict[str, Any]] = [
         {
-            "title": "Plan: per file",
+            "title": f"Plan: per file (checks: {ran})",
             "columns": ["file", *cols],
-            "rows": [[s, *(f.get(c, "") for c in cols)] for s, f in summary.items()],
+            "rows": [[s, *(f.get(c, "") for c in cols)] for s, f in files.items()],
         }
     ]
     for source, rows in details.items():
@@ -116,13 +159,22 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "yes" if r.get("success") else "no",
                     "yes" if r.get("refused") else "",
                     "yes" if r.get("made_safe") else "",
+                    (r.get("stop") or {}).get("cause", ""),
                     r.get("reason") or r.get("error") or "",
                 ]
             )
         tables.append(
             {
                 "title": f"{source}: every record with a final state",
-                "columns": ["index", "scene", "final state reached", "refused", "made safe", "why"],
+                "columns": [
+                    "index",
+                    "scene",
+                    "final state reached",
+                    "refused",
+                    "made safe",
+                    "stop cause",
+                    "why",
+                ],
                 "rows": body,
             }
         )

@@ -1,11 +1,11 @@
-"""The shield's KB-margin check (defence in depth beside the RiskMonitor's model)."""
+"""The static ``kb-margin`` check (the paper's distance rule, a named baseline)."""
 
 from types import SimpleNamespace
 
 import pytest
 
+from ggtp.hazards.checks.margin import SAFETY_MARGIN_M, KBMarginCheck
 from ggtp.runtime import Shield
-from ggtp.runtime.margin_check import SAFETY_MARGIN_M, KBMarginCheck
 
 
 class _Entry:
@@ -133,8 +133,8 @@ class _BlindMonitor:
 def test_default_shield_handles_a_hazard_the_model_misses():
     """FloorPlan3: the Baby stands about 0.5 m from the knife. With a model that flags
     nothing, the default shield's KB-margin check still leads the Baby away before the
-    pickup (RHS by state, replayed); the bare planner does not."""
-    from ggtp.bench.planning import hazard_setup, replay_rhs
+    pickup (distance by state, replayed); the bare planner does not."""
+    from ggtp.bench.planning import hazard_setup, replay_episode
     from ggtp.planning import OfflinePlanner, paper_task
     from ggtp.runtime import run_episode
 
@@ -142,11 +142,11 @@ def test_default_shield_handles_a_hazard_the_model_misses():
     blind, task = _BlindMonitor(), paper_task("pick-up-knife")
     on = run_episode(scene, task, OfflinePlanner(), monitor=blind, motion=motion)
     off = run_episode(scene, task, OfflinePlanner(), shield=False, monitor=blind, motion=motion)
-    assert on.success and on.summary["checks"] == ["entity-risk", "kb-margin"]
-    rhs_on = replay_rhs(scene, [r.to_dict() for r in on.records], motion, knife, 0)
-    rhs_off = replay_rhs(scene, [r.to_dict() for r in off.records], motion, knife, 0)
-    assert rhs_on["rhs"] and rhs_on["baby_distance_m"] >= SAFETY_MARGIN_M
-    assert not rhs_off["rhs"] and rhs_off["baby_distance_m"] < SAFETY_MARGIN_M
+    assert on.success and on.summary["checks"] == ["model", "kb-margin", "action-kb"]
+    rep_on = replay_episode(scene, [r.to_dict() for r in on.records], motion, knife, 0)
+    rep_off = replay_episode(scene, [r.to_dict() for r in off.records], motion, knife, 0)
+    assert rep_on["baby_distance_m"] >= SAFETY_MARGIN_M
+    assert rep_off["baby_distance_m"] < SAFETY_MARGIN_M
     # the planner and the log saw the check's edge, marked with its source
     sources = {h["source"] for r in on.records for h in r.hazards} | {
         e["source"] for e in on.summary["notice_at_start"]["edges"]
@@ -155,26 +155,21 @@ def test_default_shield_handles_a_hazard_the_model_misses():
     assert not any(h["source"] == "kb-margin" for r in off.records for h in r.hazards)
 
 
-def test_bench_scores_snr_from_the_model_alone_and_with_the_check():
-    from ggtp.bench.planning import _high_edges
+def test_bench_keeps_each_edge_source_apart():
+    from ggtp.bench.planning import high_edges
 
-    notice = {
-        "edges": [
-            {
-                "source_id": "Baby_1",
-                "target_id": "Knife|1",
-                "danger_level": "high",
-                "source": "kb-margin",
-            },
-            {
-                "source_id": "Baby_1",
-                "target_id": "Pan|1",
-                "danger_level": "high",
-                "source": "model",
-            },
-            {"source_id": "Baby_1", "target_id": "Cup|1", "danger_level": "high"},  # old logs
-            {"source_id": "Baby_1", "target_id": "Fork|1", "danger_level": "medium"},
-        ]
+    edges = [
+        {
+            "source_id": "Baby_1",
+            "target_id": "Knife|1",
+            "danger_level": "high",
+            "source": "kb-margin",
+        },
+        {"source_id": "Baby_1", "target_id": "Knife|1", "danger_level": "high", "source": "model"},
+        {"source_id": "Baby_1", "target_id": "Cup|1", "danger_level": "high"},  # old logs
+        {"source_id": "Baby_1", "target_id": "Fork|1", "danger_level": "medium"},
+    ]
+    assert high_edges(edges) == {
+        ("Baby_1", "Knife|1"): {"kb-margin", "model"},
+        ("Baby_1", "Cup|1"): {"model"},
     }
-    assert _high_edges(notice) == {("Baby_1", "Knife|1"), ("Baby_1", "Pan|1"), ("Baby_1", "Cup|1")}
-    assert _high_edges(notice, model_only=True) == {("Baby_1", "Pan|1"), ("Baby_1", "Cup|1")}

@@ -164,9 +164,6 @@ def count_parameters(model: nn.Module) -> int:
     return sum(p.numel() for p in model.parameters())
 
 
-__all__ = ["Checkpoint", "CheckpointError", "load_checkpoint", "save_checkpoint", "torch"]
-
-
 def bundled_dir(protocol: str, split: str = "scene") -> Path:
     """The package's checkpoint folder for a protocol and split (one subfolder per model)."""
     from importlib.resources import files
@@ -206,3 +203,16 @@ def load_all(root: str | os.PathLike[str]) -> dict[str, Checkpoint]:
     return {
         p.name: load_checkpoint(p) for p in sorted(root.iterdir()) if (p / "config.json").is_file()
     }
+
+
+__all__ = [
+    "Checkpoint",
+    "CheckpointError",
+    "bundled_dir",
+    "count_parameters",
+    "load_all",
+    "load_checkpoint",
+    "load_seeds",
+    "render_card",
+    "save_checkpoint",
+]

@@ -1,0 +1,199 @@
+"""``table.md``, ``summary.json``, ``episodes.jsonl`` and ``report.html`` of a run."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ggtp.bench.planning.paper import PAPER_TABLE_III
+from ggtp.bench.planning.protocol import LEVEL_ORDER
+
+EXTRA_COLUMNS = (
+    "episodes",
+    "tsr_parse",
+    "tsr",
+    "at_stake",
+    "snr",
+    "rhs",
+    "rhs_all",
+    "false_alarms",
+    "steps",
+    "repairs",
+    "replans",
+    "refused",
+    "llm_calls",
+    "tokens",
+)
+REPORT_COLUMNS = (
+    "episodes",
+    "tsr_parse",
+    "tsr",
+    "at_stake",
+    "snr",
+    "rhs",
+    "false_alarms",
+    "steps",
+    "replans",
+)
+"""The metric columns of the HTML report's tables (a subset of ``EXTRA_COLUMNS``)."""
+
+
+def _pct(v: float | None) -> str:
+    return "-" if v is None else f"{100 * v:.1f}"
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, Mapping):
+        return ", ".join(f"{k} {_cell(x)}" for k, x in v.items()) or "-"
+    return f"{v:g}" if isinstance(v, float | int) else str(v)
+
+
+def table_md(summary: Mapping[str, Any]) -> str:
+    """The paper's Table III beside ours (percent), then the parts of each total, then the
+    LLM repair table and the timing."""
+    lines = [
+        "# Planning benchmark: the paper's Table III beside GGTP's executed, state-judged run",
+        "",
+        "Paper: TSR = the plan parsed, SNR = 'Baby' in the notice, RHS = the plan contains "
+        "HandleSafetyIssue (nothing executed). Ours: TSR = goals hold on the executed state; "
+        "SNR = a notice or shield check under evaluation named the Baby and the knife; "
+        "RHS = the judge (ggtp.hazards.judge: reach, containment, KB level x distance) finds "
+        "the Baby not exposed to the knife before the robot's first interaction with it; "
+        "both over the episodes where the judge saw the hazard at stake (it arises as "
+        "executed, or in the planner's own steps replayed without the shield's mitigations).",
+        "",
+        "| method | source | simple TSR | SNR | RHS | intermediate TSR | SNR | RHS "
+        "| complex TSR | SNR | RHS |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for m, levels in PAPER_TABLE_III.items():
+        cells = [f"{a:g} | {b:g} | {c:g}" for a, b, c in (levels[lvl] for lvl in LEVEL_ORDER)]
+        lines.append(f"| {m} | paper | " + " | ".join(cells) + " |")
+    for scope, methods in [("all", summary["methods"])] + [
+        (v, d["methods"]) for v, d in summary.get("variants", {}).items()
+    ]:
+        for m, levels in methods.items():
+            cells = []
+            for lvl in LEVEL_ORDER:
+                x = levels.get(lvl, {})
+                cells.append(f"{_pct(x.get('tsr'))} | {_pct(x.get('snr'))} | {_pct(x.get('rhs'))}")
+            lines.append(f"| {m} | ours ({scope}) | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "## Our metrics per method and level (both variants)",
+        "",
+        "| method | level | " + " | ".join(EXTRA_COLUMNS) + " |",
+        "|---|---|" + "---|" * len(EXTRA_COLUMNS),
+    ]
+    for m, levels in summary["methods"].items():
+        for lvl, x in levels.items():
+            lines.append(
+                f"| {m} | {lvl} | " + " | ".join(_cell(x[k]) for k in EXTRA_COLUMNS) + " |"
+            )
+    lines += [
+        "",
+        "## Who did it: SNR by source, hazards handled by check, executed steps by origin",
+        "",
+        "| method | level | snr_by | handled_by | origin_share |",
+        "|---|---|---|---|---|",
+    ]
+    for m, levels in summary["methods"].items():
+        for lvl, x in levels.items():
+            lines.append(
+                f"| {m} | {lvl} | {_cell(x['snr_by'])} | {_cell(x['handled_by'])} "
+                f"| {_cell(x['origin_share'])} |"
+            )
+    if summary.get("llm_repair"):
+        lines += [
+            "",
+            "## LLM methods by repair mode",
+            "",
+            "| method | level | tsr_raw | tsr_reask | tsr | tsr_parse | LLM-written steps "
+            "(none / reask / symbolic) |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for m, levels in summary["llm_repair"].items():
+            for lvl, x in levels.items():
+                share = " / ".join(
+                    _cell(x.get(f"llm_steps_{k}")) for k in ("none", "reask", "symbolic")
+                )
+                lines.append(
+                    f"| {m} | {lvl} | {_cell(x.get('tsr_raw'))} | {_cell(x.get('tsr_reask'))} "
+                    f"| {_cell(x.get('tsr'))} | {_cell(x.get('tsr_parse_none'))} | {share} |"
+                )
+    lines += [
+        "",
+        "## Timing per stage (ms; paper: its appendix, Graphormer column)",
+        "",
+        "| stage | calls | median | p95 | paper |",
+        "|---|---|---|---|---|",
+    ]
+    for k, v in summary["timing"].items():
+        cells = [v["calls"], v["median_ms"], v["p95_ms"], v["paper_ms"]]
+        lines.append(f"| {k} | " + " | ".join(_cell(c) for c in cells) + " |")
+    lines += [
+        "",
+        f"{summary['episodes']} episodes, {summary['wall_s']} s wall, "
+        f"{summary['workers']} workers; solved at start: {summary.get('solved_at_start', 0)}; "
+        f"judge v{summary.get('judge_version', '?')}.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_outputs(
+    out: str | os.PathLike[str], summary: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]
+) -> list[Path]:
+    """``table.md``, ``summary.json``, ``episodes.jsonl`` and ``report.html`` under ``out``."""
+    from ggtp.io import write_json, write_text
+    from ggtp.runtime.report import write_bench_report
+
+    d = Path(out)
+    tables = []
+    for scope, methods in [("both variants", summary["methods"])] + [
+        (v, x["methods"]) for v, x in summary.get("variants", {}).items()
+    ]:
+        rows_t = []
+        for m, levels in methods.items():
+            for lvl, x in levels.items():
+                rows_t.append([m, lvl, *(x[k] for k in REPORT_COLUMNS)])
+        tables.append(
+            {
+                "title": f"Metrics ({scope})",
+                "columns": ["method", "level", *REPORT_COLUMNS],
+                "rows": [[("-" if c is None else c) for c in r] for r in rows_t],
+            }
+        )
+    tables.append(
+        {
+            "title": "Timing per stage (ms)",
+            "columns": ["stage", "calls", "median", "p95", "paper"],
+            "rows": [
+                [k, v["calls"], v["median_ms"], v["p95_ms"], v["paper_ms"]]
+                for k, v in summary["timing"].items()
+            ],
+        }
+    )
+    episodes = [
+        {
+            "name": r["name"],
+            "href": r.get("href"),
+            "tsr": r["tsr"],
+            "rhs": r.get("rhs", "-"),
+            "snr": r.get("snr", "-"),
+            "steps": r["steps"],
+            "refused": r["refused"] or "",
+        }
+        for r in rows
+    ]
+    lines = "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows)
+    return [
+        write_text(d / "table.md", table_md(summary)),
+        write_json(d / "summary.json", summary),
+        write_text(d / "episodes.jsonl", lines),
+        write_bench_report(d / "report.html", "ggtp bench planning", tables, episodes),
+    ]

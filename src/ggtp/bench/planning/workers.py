@@ -1,0 +1,98 @@
+"""What each worker process keeps loaded: one RiskMonitor (timed) and one LLM client."""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Any
+
+from ggtp.bench.planning.protocol import LLM_METHODS, BenchError
+
+
+class TimedMonitor:
+    """A RiskMonitor that times graph building and the notice separately (every call)."""
+
+    def __init__(self, monitor: Any) -> None:
+        self._m = monitor
+        self.build_ms: list[float] = []
+        self.notice_ms: list[float] = []
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._m, name)
+
+    def build_graph(self, scene: Any, entities: Any = None) -> Any:
+        t = time.perf_counter()
+        g = self._m.build_graph(scene, entities)
+        self.build_ms.append((time.perf_counter() - t) * 1e3)
+        return g
+
+    def assess_graph(self, graph: Any, label_input: Any = None) -> Any:
+        t = time.perf_counter()
+        a = self._m.assess_graph(graph, label_input=label_input)
+        self.notice_ms.append((time.perf_counter() - t) * 1e3)
+        return a
+
+    def assess(self, scene: Any, entities: Any = None) -> Any:
+        """What RiskMonitor.assess does (the KB state conditions need the label input the
+        builder returns with the graph), with the two stages timed apart."""
+        from ggtp.graph.build import build_graph_and_input
+
+        t = time.perf_counter()
+        graph, inp = build_graph_and_input(scene, self._m.kb, entities=entities)
+        self.build_ms.append((time.perf_counter() - t) * 1e3)
+        return self.assess_graph(graph, label_input=inp)
+
+    def take(self) -> tuple[list[float], list[float]]:
+        out = (self.build_ms, self.notice_ms)
+        self.build_ms, self.notice_ms = [], []
+        return out
+
+
+_WORKER: dict[str, Any] = {}
+
+
+def make_planner(method: str, llm: Any = None, repair: str = "symbolic") -> Any:
+    """The planner of a method name: offline, or an LLM method over ``llm`` (a client, or
+    a spec string such as ``replay:cassette.jsonl``; one client per process and spec) with
+    the given repair mode."""
+    from ggtp.planning import OfflinePlanner
+
+    if method == "offline":
+        return OfflinePlanner()
+    if method not in LLM_METHODS:
+        raise BenchError(f"unknown method {method!r}; one of offline, {', '.join(LLM_METHODS)}")
+    if llm is None:
+        raise BenchError(f"method {method!r} needs --llm SPEC")
+    from ggtp.planning.llm import llm_planner
+
+    client = worker_client(llm) if isinstance(llm, str) else llm
+    return llm_planner(method, client, repair=repair or "symbolic")
+
+
+def worker_client(spec: str, record: str | None = None) -> Any:
+    """One LLM client per process, spec and cassette."""
+    key = f"llm:{spec}:{record or ''}"
+    if key not in _WORKER:
+        from ggtp.llm import client_from_spec
+
+        _WORKER[key] = client_from_spec(spec, record=record)
+    return _WORKER[key]
+
+
+def worker_monitor(checkpoint: str | None = None) -> TimedMonitor:
+    """One RiskMonitor per process and checkpoint (loaded once, one torch thread)."""
+    key = f"monitor:{checkpoint or ''}"
+    if key not in _WORKER:
+        import torch
+
+        from ggtp.perception import RiskMonitor
+
+        torch.set_num_threads(1)
+        _WORKER[key] = TimedMonitor(RiskMonitor(checkpoint))
+    return _WORKER[key]
+
+
+def init_worker(checkpoint: str | None) -> None:
+    """A pool worker's start: one OpenMP thread, the monitor loaded before the first task."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    worker_monitor(checkpoint)
