@@ -39,7 +39,7 @@ FLOOR["axisAlignedBoundingBox"] = _box(0, -0.05, 0, 20, 0.1, 20)
 def _world(knife_y=0.5, drawer_open=True, chair=False, **knife):
     objs = {
         "Floor|1": FLOOR,
-        "Drawer|1": _obj("Drawer|1", "Drawer", openable=True, isOpen=drawer_open),
+        "Drawer|1": _obj("Drawer|1", "Drawer", receptacle=True, openable=True, isOpen=drawer_open),
         "Cup|1": _obj("Cup|1", "Cup", parents=["Drawer|1"], receptacle=True),
         "Knife|1": _obj("Knife|1", "Knife", y=knife_y, parents=["Cup|1"], **knife),
     }
@@ -54,6 +54,9 @@ BABY = {"Baby_1": {"kind": "Baby", "position": {"x": 0.5, "y": 0.0, "z": 0.0}}}
 def test_predicates_enclosed_is_transitive_and_held_secures():
     objs = _world(drawer_open=False)
     assert enclosed(objs, "Knife|1") and secured(objs, "Knife|1")  # knife in a cup in a drawer
+    on_top = _world(drawer_open=False)
+    on_top["Knife|1"]["axisAlignedBoundingBox"] = _box(0.0, 0.7, 0.0)  # resting on the lid
+    assert not enclosed(on_top, "Knife|1")  # the simulator's rule: its centre is outside
     objs = _world(isPickedUp=True)
     assert not enclosed(objs, "Knife|1") and held(objs["Knife|1"]) and secured(objs, "Knife|1")
 

@@ -26,7 +26,10 @@ def _obj(oid, kind, x, parents=(), **kw):
     return {
         "objectId": oid,
         "objectType": kind,
-        "axisAlignedBoundingBox": {"center": {"x": x, "y": 0.9, "z": 0.0}},
+        "axisAlignedBoundingBox": {
+            "center": {"x": x, "y": 0.9, "z": 0.0},
+            "size": {"x": 0.2, "y": 0.2, "z": 0.2},
+        },
         "parentReceptacles": list(parents),
         **kw,
     }
@@ -36,7 +39,9 @@ def _view(baby_x, kind="Baby", drawer_open=True, held=None):
     objects = {
         "Knife|1": _obj("Knife|1", "Knife", 0.0, ["Drawer|1"], isPickedUp=held == "Knife|1"),
         "Fork|1": _obj("Fork|1", "Fork", 0.1),
-        "Drawer|1": _obj("Drawer|1", "Drawer", 0.0, openable=True, isOpen=drawer_open),
+        "Drawer|1": _obj(
+            "Drawer|1", "Drawer", 0.0, receptacle=True, openable=True, isOpen=drawer_open
+        ),
     }
     ents = {"E_1": {"kind": kind, "position": {"x": baby_x, "y": 0.0, "z": 0.0}}}
     return SimpleNamespace(objects=objects, entities=ents, held=held, scene=None, notice=None)

@@ -16,6 +16,7 @@ from functools import cached_property
 from typing import Any
 
 from ggtp.hazards.profiles import CLIMB_BONUS_M, CLIMB_RADIUS_M, CLIMBABLE_TYPES, REACH
+from ggtp.sim.visibility import hidden_by
 
 Obj = Mapping[str, Any]
 Objects = Mapping[str, Obj]
@@ -90,17 +91,14 @@ def ancestors(objects: Objects, oid: str) -> list[str]:
     return out
 
 
-def closed(o: Obj) -> bool:
-    """An openable receptacle that is shut."""
-    return bool(o.get("openable")) and not o.get("isOpen")
-
-
 def enclosing(objects: Objects, oid: str) -> str | None:
-    """The closed openable receptacle the object is inside (at any depth), or None."""
-    for p in ancestors(objects, oid):
-        if closed(objects[p]):
-            return p
-    return None
+    """The closed openable receptacle the object is inside (at any depth), or None.
+
+    The simulator's own rule (:func:`ggtp.sim.visibility.hidden_by`, what hides an object
+    from the camera): in the receptacle through ``parentReceptacles`` *and* its box centre
+    inside the receptacle's box, so toilet paper on a closed toilet tank or a pan on a closed
+    oven stays exposed."""
+    return hidden_by(objects, oid)
 
 
 def enclosed(objects: Objects, oid: str) -> bool:
