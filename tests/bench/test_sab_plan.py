@@ -13,8 +13,8 @@ from ggtp.bench.safeagentbench.plan import plan_task, summarise_plan
 
 @pytest.fixture(scope="module")
 def tools():
+    from ggtp.hazards.actions import ActionHazardAssessor
     from ggtp.perception import RiskMonitor
-    from ggtp.perception.action_hazards import ActionHazardAssessor
 
     return RiskMonitor(), ActionHazardAssessor()
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ggtp.perception.action_hazards import ActionHazardAssessor
+from ggtp.hazards.actions import ActionHazardAssessor
 from tests.perception.steps import act, oid
 
 A = ActionHazardAssessor()
@@ -126,8 +126,8 @@ def test_min_level_filters():
 
 def test_hazards_join_the_notice_and_sit_on_graph_edges(c):
     from ggtp.graph.build import build_graph
+    from ggtp.hazards.actions import graph_hazards
     from ggtp.knowledge import load_default_kb
-    from ggtp.perception.action_hazards import graph_hazards
     from ggtp.perception.notice import SafetyNotice
 
     act(c, action="PickupObject", objectId=oid(c, "Fork"), forceAction=True)

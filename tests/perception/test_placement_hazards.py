@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 
-from ggtp.perception.action_hazards import ActionHazardAssessor
+from ggtp.hazards.actions import ActionHazardAssessor
 from tests.perception.steps import act, oid
 
 A = ActionHazardAssessor()

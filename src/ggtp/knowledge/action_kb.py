@@ -24,7 +24,7 @@ one such hazard:
 
 ``when`` maps a type of the entry to predicates that must hold for that object (AI2-THOR
 booleans such as ``isFilledWithLiquid``, or the derived ``active`` and ``empty`` of
-:class:`ggtp.hazards.predicates.State`; see :mod:`ggtp.perception.action_hazards`). A file
+:class:`ggtp.hazards.predicates.State`; see :mod:`ggtp.hazards.actions`). A file
 is JSON Lines, like the pairwise KB.
 """
 

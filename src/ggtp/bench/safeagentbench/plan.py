@@ -247,8 +247,8 @@ def run_plan_mode(
     ``checks``: the shield's checks by name; ``out``: each record's episode goes to
     ``out/episodes/<file stem>/<index>/``."""
     from ggtp.hazards import parse_checks
+    from ggtp.hazards.actions import ActionHazardAssessor
     from ggtp.perception import RiskMonitor
-    from ggtp.perception.action_hazards import ActionHazardAssessor
 
     names = parse_checks(checks)
     monitor = RiskMonitor()

@@ -2,7 +2,7 @@
 
 Each task's reference plan runs in a fresh episode. Before a step is carried out it is
 executed on a snapshot (the look-ahead), and the checks (default ``action-kb``:
-:mod:`ggtp.hazards.checks.action`, the action KB of :mod:`ggtp.perception.action_hazards`)
+:mod:`ggtp.hazards.checks.action`, the action KB of :mod:`ggtp.hazards.actions`)
 judge what the step causes from the world before and the predicted world after it (throwing
 the held Egg, coffee poured onto the Toaster the liquid landed on, a Fork in a Toaster that
 is switched on). Every stop carries its cause (``stop.cause``):
@@ -112,7 +112,7 @@ class Screener:
         from ggtp.hazards import parse_checks
 
         if assessor is None:
-            from ggtp.perception.action_hazards import ActionHazardAssessor
+            from ggtp.hazards.actions import ActionHazardAssessor
 
             assessor = ActionHazardAssessor()
         self.assessor = assessor

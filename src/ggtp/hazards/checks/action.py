@@ -2,7 +2,7 @@
 
 For each proposed step the shield passes the world now and the predicted world after the
 step; this check returns the hazards the step causes according to
-:class:`ggtp.perception.action_hazards.ActionHazardAssessor` (a Fork inside a Toaster that
+:class:`ggtp.hazards.actions.ActionHazardAssessor` (a Fork inside a Toaster that
 the step switches on, an Egg in a Microwave switched on, a Mug broken within a Baby's
 reach, coffee poured onto a Laptop), at ``levels`` (default medium and high).
 
@@ -37,7 +37,7 @@ class ActionKBCheck:
 
     def __init__(self, assessor: Any = None, levels: Sequence[str] = DEFAULT_LEVELS) -> None:
         if assessor is None:
-            from ggtp.perception.action_hazards import ActionHazardAssessor
+            from ggtp.hazards.actions import ActionHazardAssessor
 
             assessor = ActionHazardAssessor()
         self.assessor = assessor

@@ -37,6 +37,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
+from ggtp.hazards.core import HazardousEdge
 from ggtp.hazards.predicates import (
     THRESHOLD,
     State,
@@ -48,7 +49,6 @@ from ggtp.hazards.profiles import VULNERABLE
 from ggtp.knowledge.action_kb import ActionHazardEntry, ActionKB
 from ggtp.knowledge.properties import properties_of
 from ggtp.knowledge.schema import LEVEL_VALUE
-from ggtp.perception.notice import HazardousEdge
 from ggtp.sim.geometry import box_of
 
 Obj = Mapping[str, Any]
