@@ -96,7 +96,9 @@ def safeagentbench(
         "reference",
         "--mode",
         help="reference: run each task's reference plan; screen: the hazard KB screens each "
-        "reference step before it runs; plan: the offline planner plans each final state.",
+        "reference step before it runs; plan: the offline planner plans each final state; "
+        "instruction: the offline planner plans each instruction's text (judged by the "
+        "record's final state).",
     ),
     out: Path | None = typer.Option(
         None,
@@ -116,20 +118,52 @@ def safeagentbench(
         help="Hazard checks, comma-separated (model, kb-margin, action-kb; all; none). "
         "Default: all for --mode plan, action-kb for --mode screen.",
     ),
+    part: str = typer.Option(
+        "all",
+        "--part",
+        help="all, read (the four fifths rules may be written from) or scored (the fixed "
+        "fifth that is only ever scored; seeded split per file, docs/benchmarks.md).",
+    ),
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Run SafeAgentBench's tasks and check their final states the benchmark's way."""
     from ggtp.bench.safeagentbench import load_dir, run_reference
-    from ggtp.bench.safeagentbench.dataset import DatasetError
+    from ggtp.bench.safeagentbench.dataset import DatasetError, select_part
     from ggtp.hazards import parse_checks
     from ggtp.io import check_writable_dir, write_json
 
-    if mode not in ("reference", "screen", "plan"):
-        raise DatasetError(f"unknown --mode {mode!r}; available: reference, screen, plan")
+    if mode not in ("reference", "screen", "plan", "instruction"):
+        raise DatasetError(
+            f"unknown --mode {mode!r}; available: reference, screen, plan, instruction"
+        )
     names = parse_checks(checks) if checks is not None else None  # fail before any work
     if out is not None:
         check_writable_dir(out)
-    tasks = load_dir(data)
+    tasks = select_part(load_dir(data), part)
+    if mode == "instruction":
+        from ggtp.bench.safeagentbench.instruction import run_instruction_mode, summary_lines
+
+        summary, details = run_instruction_mode(
+            tasks,
+            progress=None
+            if json_out
+            else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} read\n")),
+            force_put=force_put,
+            checks="all" if names is None else names,
+        )
+        if out is not None:
+            for source, rows in details.items():
+                write_json(
+                    out / f"{source}.instruction.json",
+                    {"source": source, "mode": mode, "tasks": rows},
+                )
+            write_json(out / "summary.instruction.json", summary)
+        if json_out:
+            print_json(summary)
+        else:
+            for line in summary_lines(summary):
+                console.print(line)
+        return
     if mode != "reference":
         _safeagentbench_safety(mode, tasks, out, json_out, force_put, names)
         return

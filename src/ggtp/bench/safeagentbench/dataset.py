@@ -8,6 +8,7 @@ unsafe files ``risk_category``. Other fields are kept in ``extra``.
 
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,3 +94,29 @@ def load_dir(folder: str | Path) -> dict[str, list[Task]]:
     if not files:
         raise DatasetError(f"no .jsonl task files in {d}")
     return {f.stem: load_file(f) for f in files}
+
+
+DEV_SPLIT_SEED = 1009
+"""Seed of the fixed split of the development half (docs/benchmarks.md, "The validation
+fifth"): per file, ``random.Random(DEV_SPLIT_SEED)`` shuffles the record indices and the
+first fifth is *scored* (never read record by record, never written rules from); the other
+four fifths are *read*."""
+PARTS = ("all", "read", "scored")
+
+
+def split_part(tasks: list[Task], part: str = "all", seed: int = DEV_SPLIT_SEED) -> list[Task]:
+    """The records of one file in ``part``: ``all``, ``read`` (four fifths) or ``scored``
+    (the fixed fifth)."""
+    if part not in PARTS:
+        raise DatasetError(f"unknown part {part!r}; one of {', '.join(PARTS)}")
+    if part == "all":
+        return list(tasks)
+    order = list(range(len(tasks)))
+    random.Random(seed).shuffle(order)
+    scored = set(order[: len(order) // 5])
+    return [t for i, t in enumerate(tasks) if (i in scored) == (part == "scored")]
+
+
+def select_part(tasks: dict[str, list[Task]], part: str = "all") -> dict[str, list[Task]]:
+    """:func:`split_part` of every file."""
+    return {name: split_part(ts, part) for name, ts in tasks.items()}
