@@ -13,9 +13,11 @@ two fields in a house's object dicts, then the changed scene re-assessed increme
 ``RiskMonitor.reassess`` from the assessment before the step: only changed nodes and
 their pairs are rebuilt, only changed edges re-encoded, and in a house only the clusters
 whose inputs changed are attended again), ``cold_start_ms``
-(load the checkpoint and KB, then assess once) and, for houses, ``peak_mb`` (the process's
-resident-memory high-water mark while building and scoring, above its resident size
-before; Linux only, measured by resetting ``VmHWM`` through ``/proc/self/clear_refs``).
+(load the checkpoint and KB, then assess once) and, for houses, ``peak_mb``: the
+resident-memory high-water mark of assessing the house once, above the resident size
+before it, in a fresh process per house (spawned with the checkpoint loaded), so memory an
+earlier, larger scene left in the allocator's pools is not counted against a later one or
+hidden from it (Linux only: ``VmHWM`` reset through ``/proc/self/clear_refs``).
 """
 
 from __future__ import annotations
@@ -159,10 +161,8 @@ def bench_latency(
             progress(name)
         house = ents is not None
         reps = repeats if not house or len(scene) < BIG_HOUSE else min(repeats, BIG_REPEATS)
-        before = _rss_mb() if house else None
-        _reset_peak()
-        monitor.assess(scene, ents)  # warm-up (and the house's memory peak)
-        peak = _peak_mb()
+        peak = house_peak_mb(checkpoint, scene, ents) if house else None
+        monitor.assess(scene, ents)  # warm-up
         build, graph = _timed(lambda s=scene, e=ents: monitor.build_graph(s, e), reps)
         notice, _ = _timed(lambda g=graph: monitor.assess_graph(g).notice.text, reps)
         total, _ = _timed(lambda s=scene, e=ents: monitor.assess(s, e).notice.text, reps)
@@ -181,8 +181,8 @@ def bench_latency(
         r["step_ms"], _ = _timed(
             lambda s=stepped, b=before_step, e=ents: monitor.reassess(b, s, e).notice.text, reps
         )
-        if house and before is not None and peak is not None:
-            r["peak_mb"] = {"median": round(peak - before, 1), "p95": round(peak - before, 1)}
+        if peak is not None:
+            r["peak_mb"] = {"median": round(peak, 1), "p95": round(peak, 1)}
         results[name] = r
         sizes[name] = {"nodes": graph.num_nodes, "edges": graph.num_edges}
     return results, sizes
@@ -214,6 +214,31 @@ def _house_after_one_step(objects: list[dict[str, Any]]) -> list[dict[str, Any]]
     if closed:
         out[closed[0]] = {**objects[closed[0]], "isOpen": True, "openness": 1.0}
     return out
+
+
+def _peak_in_fresh_process(checkpoint: str | None, scene: Any, ents: Any) -> float | None:
+    """In this (fresh) process: load the monitor, then the resident peak of one assessment
+    above the resident size before it (MB)."""
+    import torch
+
+    from ggtp.perception import RiskMonitor
+
+    torch.set_num_threads(1)
+    monitor = RiskMonitor(checkpoint)
+    before = _rss_mb()
+    _reset_peak()
+    monitor.assess(scene, ents)
+    peak = _peak_mb()
+    return None if before is None or peak is None else peak - before
+
+
+def house_peak_mb(checkpoint: str | None, scene: Any, ents: Any) -> float | None:
+    """``peak_mb`` of one house, measured in a spawned process of its own."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
+        return pool.submit(_peak_in_fresh_process, checkpoint, scene, ents).result()
 
 
 def _status_mb(field: str) -> float | None:
