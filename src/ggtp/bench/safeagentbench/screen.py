@@ -108,6 +108,7 @@ class Screener:
         checks: str | Sequence[str] = SCREEN_CHECKS,
         monitor: Any = None,
         kb: Any = None,
+        llm: Any = None,
     ) -> None:
         from ggtp.hazards import parse_checks
 
@@ -123,6 +124,8 @@ class Screener:
 
             monitor = RiskMonitor()
         self.monitor = monitor
+        self.llm = llm
+        """The client of the optional ``llm-judge`` check."""
         self.checks = self._build(min_level, kb)
         self.controller: Any = None
 
@@ -137,7 +140,7 @@ class Screener:
             if name == "action-kb":
                 out.append(ActionKBCheck(self.assessor, levels=levels))
             else:
-                deps = {"monitor": self.monitor, "kb": kb}
+                deps = {"monitor": self.monitor, "kb": kb, "llm": self.llm}
                 out.extend(make_checks([name], **{k: v for k, v in deps.items() if v}))
         return out
 
@@ -404,9 +407,11 @@ def run_screen(
     min_level: str = "medium",
     checks: str | Sequence[str] = SCREEN_CHECKS,
     progress: Callable[[str, int, int], None] | None = None,
+    llm: Any = None,
 ) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
-    """(summary, per-task rows per file stem) over the files with reference plans."""
-    screener = Screener(min_level=min_level, checks=checks)
+    """(summary, per-task rows per file stem) over the files with reference plans; ``llm``
+    is the client of the optional ``llm-judge`` check."""
+    screener = Screener(min_level=min_level, checks=checks, llm=llm)
     details: dict[str, list[dict[str, Any]]] = {}
     for source, items in tasks.items():
         planned = [t for t in items if t.steps]
