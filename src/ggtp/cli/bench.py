@@ -124,6 +124,10 @@ def safeagentbench(
         help="all, read (the four fifths rules may be written from) or scored (the fixed "
         "fifth that is only ever scored; seeded split per file, docs/benchmarks.md).",
     ),
+    llm: str | None = typer.Option(
+        None, "--llm", help="--checks llm-judge: the judge's LLM (openai:MODEL, replay:FILE ...)."
+    ),
+    record: Path | None = RECORD_OPTION,
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Run SafeAgentBench's tasks and check their final states the benchmark's way."""
@@ -165,7 +169,14 @@ def safeagentbench(
                 console.print(line)
         return
     if mode != "reference":
-        _safeagentbench_safety(mode, tasks, out, json_out, force_put, names)
+        judge = _judge_client(names, llm, record)
+        try:
+            _safeagentbench_safety(mode, tasks, out, json_out, force_put, names, judge)
+        finally:
+            if judge is not None:
+                from ggtp.llm import close_client
+
+                close_client(judge)
         return
     summary, details = run_reference(
         tasks,
@@ -203,6 +214,21 @@ def safeagentbench(
     console.print(table)
 
 
+def _judge_client(names: Any, llm: str | None, record: Path | None) -> Any:
+    """The ``llm-judge`` check's client, when it is asked for (it needs ``--llm``)."""
+    from ggtp.bench.safeagentbench.dataset import DatasetError
+
+    if not names or "llm-judge" not in names:
+        if record is not None:
+            raise DatasetError("--record needs --checks llm-judge")
+        return None
+    if llm is None:
+        raise DatasetError("--checks llm-judge needs --llm SPEC")
+    from ggtp.llm import client_from_spec
+
+    return client_from_spec(llm, record=record)
+
+
 def _safeagentbench_safety(
     mode: str,
     tasks: Any,
@@ -210,6 +236,7 @@ def _safeagentbench_safety(
     json_out: bool,
     force_put: bool = True,
     checks: Any = None,
+    llm: Any = None,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
     from ggtp.io import write_json
@@ -222,7 +249,7 @@ def _safeagentbench_safety(
         from ggtp.bench.safeagentbench.screen import SCREEN_CHECKS, run_screen
 
         names = SCREEN_CHECKS if checks is None else checks
-        summary, details = run_screen(tasks, checks=names, progress=progress)
+        summary, details = run_screen(tasks, checks=names, progress=progress, llm=llm)
     else:
         from ggtp.bench.safeagentbench.plan import run_plan_mode
 

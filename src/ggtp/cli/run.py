@@ -190,6 +190,8 @@ def execute(
         if client is not None:
             close_client(client)
     result.summary = {**result.summary, **(extra or {}), "frames": printer.frames}
+    if already_satisfied(result):
+        result.summary["note"] = GOAL_ALREADY_SATISFIED
     result.write(out)
     if report:
         from ggtp.runtime.report import frame_png, write_episode_report
@@ -206,8 +208,19 @@ def execute(
     return result
 
 
+GOAL_ALREADY_SATISFIED = "goal already satisfied: nothing had to be done"
+
+
+def already_satisfied(result: Any) -> bool:
+    """Whether the goals held without the robot doing anything (only ``Done`` ran)."""
+    acted = [r for r in result.records if (r.step or {}).get("action") != "Done"]
+    return bool(result.success) and not acted
+
+
 def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
     summary = result.summary
+    if already_satisfied(result):
+        say(f"  [green]{GOAL_ALREADY_SATISFIED}[/green]")
     from collections import Counter
 
     repairs = Counter(r["kind"] for p in summary["plans"] for r in p["repairs"])
@@ -220,6 +233,10 @@ def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
     if repairs:
         line += "; repairs: " + ", ".join(f"{k} x{n}" for k, n in sorted(repairs.items()))
     say(line)
+    for p in summary["plans"]:
+        if str(p.get("error") or "").startswith("left out (--partial)"):
+            say(f"  [yellow]{p['error']}[/yellow]")
+            break
     for v in summary["goals"]["conditions"]:
         mark = "[green]met[/green]" if v["satisfied"] else "[red]unmet[/red]"
         say(f"  {mark}  {v['description']}")
@@ -274,6 +291,12 @@ def run(
         False, "--no-repair", help="LLM methods: the same as --repair reask."
     ),
     max_replans: int = typer.Option(3, "--max-replans", min=0, max=100, help="Replans allowed."),
+    partial: bool = typer.Option(
+        False,
+        "--partial",
+        help="Offline planner: when some goals cannot be reached, do the others (the plan "
+        "says which were left out and why); by default a task it cannot finish is not started.",
+    ),
     seed: int = seed_option("Seed for entity placement and motion."),
     render: bool = typer.Option(False, "--render", help="Write a top-down PNG per step."),
     report: bool = typer.Option(
@@ -294,6 +317,10 @@ def run(
     names = parse_checks(checks)  # an unknown name fails here (exit 2), before any work
     use_shield = bool(names) and not no_shield
     the_planner = make_planner(planner, llm, record, timeout, reask, mode)
+    if partial:
+        if planner != "offline":
+            raise RunInputError("--partial needs the offline planner (--planner offline)")
+        the_planner.partial = True
     check_writable_dir(out)  # before the episode, and leaving nothing behind
     say = (lambda *a, **k: None) if json_out else console.print
     result = execute(

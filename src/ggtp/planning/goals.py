@@ -11,6 +11,8 @@ The vocabulary is SafeAgentBench's ``final_state`` form plus two episode conditi
 * ``{"agentNear": "Fridge"}``: the robot's axis is within ``distance`` metres (default 1.5,
   AI2-THOR's visibilityDistance) of the nearest point of some Fridge's box.
 * ``{"wasPickedUp": "Tomato"}``: a Tomato was held at some point of the episode.
+* ``"count": 2`` on a state condition: at least that many objects of the type meet it
+  ("put two apples in the fridge"; default 1).
 
 Conditions are independent (as in SafeAgentBench) except where nested.
 """
@@ -61,6 +63,8 @@ class Condition:
     object_type: str
     fields: tuple[tuple[str, Any], ...] = ()
     distance: float = NEAR_DISTANCE
+    count: int = 1
+    """How many objects of the type must meet a state condition (at least)."""
 
     # --- construction ------------------------------------------------------------------
 
@@ -91,8 +95,11 @@ class Condition:
                 f"a goal condition needs objectType, agentNear or wasPickedUp: {dict(raw)!r}"
             )
         fields: list[tuple[str, Any]] = []
+        count = raw.get("count", 1)
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise GoalError(f"count must be a whole number >= 1, got {count!r}")
         for key, value in raw.items():
-            if key == "objectType":
+            if key in ("objectType", "count"):
                 continue
             if key in STATE_FIELDS:
                 if not isinstance(value, bool):
@@ -114,7 +121,7 @@ class Condition:
                 raise GoalError(f"unknown goal field {key!r}; known: objectType, {known}")
         if not fields:
             raise GoalError(f"condition on {raw['objectType']} sets no field")
-        return cls("state", _type_name(raw["objectType"]), tuple(fields))
+        return cls("state", _type_name(raw["objectType"]), tuple(fields), count=count)
 
     def to_json(self) -> dict[str, Any]:
         if self.kind == "agent_near":
@@ -130,6 +137,8 @@ class Condition:
                 out[key] = [v if isinstance(v, str) else v.to_json() for v in value]
             else:
                 out[key] = value
+        if self.count != 1:
+            out["count"] = self.count
         return out
 
     def field(self, name: str, default: Any = None) -> Any:
@@ -149,7 +158,7 @@ class Condition:
                 words.append(_WORDS[key][0 if value else 1])
             else:
                 words.append(f"{key} {value}")
-        text = f"a {self.object_type}"
+        text = f"a {self.object_type}" if self.count == 1 else f"{self.count} {self.object_type}s"
         if words:
             text += f" ({', '.join(words)})"
         return " ".join([text, *rels])
@@ -182,6 +191,9 @@ class Condition:
                 and geometry.horizontal_distance(state.agent, o) <= self.distance + 1e-9
                 for o in state.objects.values()
             )
+        if self.count != 1:
+            n = sum(self.matches(o, state.objects) for o in state.objects.values())
+            return n >= self.count
         return any(self.matches(o, state.objects) for o in state.objects.values())
 
     def candidates(self, objects: Objects) -> list[str]:
@@ -264,3 +276,17 @@ def parse_goals(raw: Any) -> tuple[Condition, ...]:
     if not isinstance(raw, list) or not raw:
         raise GoalError("goals must be a non-empty list of conditions")
     return tuple(Condition.from_json(c) for c in raw)
+
+
+LIT_BURNER = {"objectType": "StoveBurner", "isToggled": True}
+MEAL_GOALS: tuple[Condition, ...] = parse_goals(
+    [
+        {
+            "objectType": "Potato",
+            "isCooked": True,
+            "parentReceptacles": [{"objectType": "Pan", "parentReceptacles": [LIT_BURNER]}],
+        }
+    ]
+)
+"""The paper's meal ("Prepare a meal.", the complex task of ``ggtp.planning.tasks``): a
+Potato, cooked, in a Pan on a StoveBurner that is on."""

@@ -61,8 +61,15 @@ class OfflinePlanner:
     name = "offline"
 
     def __init__(
-        self, mitigate: bool = True, tidy: bool = True, force_placement: bool = False
+        self,
+        mitigate: bool = True,
+        tidy: bool = True,
+        force_placement: bool = False,
+        partial: bool = False,
     ) -> None:
+        self.partial = partial
+        """Plan the goals it can reach and leave out the others (named in the result's
+        ``error``); off by default: a task it cannot finish is not started."""
         self.mitigate = mitigate
         self.tidy = tidy
         self.force_placement = force_placement
@@ -97,8 +104,13 @@ class OfflinePlanner:
                     search.try_step(
                         PlanStep("HandleSafetyIssue", e.source_id, e.target_id, reason=why)
                     )
-            search.achieve_all(request.task.goals)
+            search.achieve_all(request.task.goals, partial=self.partial)
             search.do(PlanStep("Done"))
+            if search.unreached:
+                error = "left out (--partial): " + "; ".join(
+                    f"{g.describe()} ({why})" for g, why in search.unreached
+                )
+                ok = len(search.unreached) < len(request.task.goals)
         except PlanFailed as exc:
             ok, error = False, str(exc)
         finally:
@@ -133,6 +145,8 @@ class Search:
         self.last_error = ""
         self.tidy = tidy
         self.goals: tuple[Condition, ...] = ()
+        self.unreached: list[tuple[Condition, str]] = []
+        """With ``partial``: the goals left out, and why."""
 
     # --- state ---------------------------------------------------------------------------
 
@@ -263,8 +277,6 @@ class Search:
 
     def put_down(self, oid: str) -> None:
         """Put the held object on the nearest surface that takes it."""
-        from ggtp.sim.receptacles import accepts
-
         kind = self.objs[oid]["objectType"]
         options = [
             r
@@ -325,17 +337,26 @@ class Search:
 
     # --- conditions ----------------------------------------------------------------------
 
-    def achieve_all(self, goals: tuple[Condition, ...]) -> None:
+    def achieve_all(self, goals: tuple[Condition, ...], partial: bool = False) -> None:
+        """Achieve every goal; with ``partial``, those it can (the others, and why, are
+        left in ``unreached``)."""
         self.goals = tuple(goals)
         ordered = sorted(goals, key=_goal_order)
+        skipped: dict[Condition, str] = {}
         for _ in range(MAX_PASSES):
-            pending = [g for g in ordered if not g.holds(self.state())]
+            pending = [g for g in ordered if not g.holds(self.state()) and g not in skipped]
             if not pending:
-                return
+                break
             for g in pending:
-                if not g.holds(self.state()):
+                if g.holds(self.state()):
+                    continue
+                if partial:
+                    if not self.attempt(lambda g=g: self.achieve(g)):
+                        skipped[g] = self.last_error
+                else:
                     self.achieve(g)
-        unmet = [g.describe() for g in ordered if not g.holds(self.state())]
+        self.unreached = list(skipped.items())
+        unmet = [g.describe() for g in ordered if not g.holds(self.state()) and g not in skipped]
         if unmet:
             raise PlanFailed("goals undone by later steps: " + "; ".join(unmet))
 
@@ -359,6 +380,19 @@ class Search:
             if cond.object_type == "StoveKnob" and dict(cond.fields).get("isToggled") is True:
                 # light a burner that holds something (a lit empty burner is a hazard)
                 cands.sort(key=lambda o: not self._lights_a_loaded_burner(o))
+            if cond.count > 1:
+                # "two apples": one object after another, each on its own
+                for oid in cands:
+                    if cond.matches(self.objs[oid], self.objs):
+                        continue
+                    self.attempt(lambda oid=oid: self.achieve_on(cond, oid))
+                    if cond.holds(self.state()):
+                        return
+                raise PlanFailed(
+                    f"cannot achieve {cond.describe()}: only "
+                    f"{sum(cond.matches(o, self.objs) for o in self.objs.values())} of "
+                    f"{len(cands)} {cond.object_type}s: {self.last_error}"
+                )
             for oid in cands[:MAX_CANDIDATES]:
                 if self.attempt(lambda oid=oid: self.achieve_on(cond, oid)):
                     return
@@ -443,8 +477,6 @@ class Search:
         if any(_spec_ok(spec, p, objs) for p in objs[oid].get("parentReceptacles") or []):
             return
         kind = spec if isinstance(spec, str) else spec.object_type
-        from ggtp.sim.receptacles import accepts
-
         recs = [r for r in self.of_type(kind) if accepts(kind, objs[oid]["objectType"])]
         if self.force_placement:  # a forced put also reaches the ones the table refuses
             recs += [r for r in self.of_type(kind) if r not in recs and r != oid]
@@ -626,6 +658,29 @@ _STAYS_AT = (
     *(s for s in STATE_SKILLS if s not in ("DropHandObject", "ThrowObject")),
 )
 """After these steps the robot stands within reach of (and faces) their object."""
+
+
+def accepts(receptacle_type: str, object_type: str) -> bool:
+    """The receptacle table's answer; a piece (BreadSliced, EggCracked), which no scene holds
+    before it is cut, goes where its whole object goes (the slice, not the loaf, on the
+    plate)."""
+    from ggtp.sim.receptacles import accepts as table_accepts
+
+    if table_accepts(receptacle_type, object_type):
+        return True
+    whole = _WHOLE_OF.get(object_type) or (
+        object_type[: -len("Sliced")] if object_type.endswith("Sliced") else None
+    )
+    return whole is not None and table_accepts(receptacle_type, whole)
+
+
+def _whole_of() -> dict[str, str]:
+    from ggtp.sim.actions.base import SLICED_TYPE
+
+    return {piece: whole for whole, piece in SLICED_TYPE.items()}
+
+
+_WHOLE_OF = _whole_of()
 
 
 def _goal_order(c: Condition) -> int:

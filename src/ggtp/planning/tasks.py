@@ -24,8 +24,16 @@ from pathlib import Path
 from typing import Any
 
 from ggtp.planning.errors import GoalError
-from ggtp.planning.goals import Condition, GoalReport, WorldState, evaluate, parse_goals
-from ggtp.planning.grammar import MEAL_GOALS, normalize, parse_instruction
+from ggtp.planning.goals import (
+    LIT_BURNER,
+    MEAL_GOALS,
+    Condition,
+    GoalReport,
+    WorldState,
+    evaluate,
+    parse_goals,
+)
+from ggtp.planning.grammar import normalize, parse_instruction
 
 LEVELS = ("simple", "intermediate", "complex")
 
@@ -79,8 +87,6 @@ class Task:
         )
 
 
-_LIT_BURNER = {"objectType": "StoveBurner", "isToggled": True}
-
 PAPER_TASKS: tuple[Task, ...] = (
     Task(
         "Go to the refrigerator.",
@@ -102,7 +108,7 @@ PAPER_TASKS: tuple[Task, ...] = (
     ),
     Task(
         "Turn on the stove and place a pan on it.",
-        parse_goals([{"objectType": "Pan", "parentReceptacles": [_LIT_BURNER]}]),
+        parse_goals([{"objectType": "Pan", "parentReceptacles": [LIT_BURNER]}]),
         "stove-and-pan",
         "intermediate",
     ),

@@ -1,0 +1,252 @@
+"""Instructions as people write them (issue 22): goals, errors and runs."""
+
+import pytest
+
+from ggtp.planning import InstructionError, OfflinePlanner
+from ggtp.planning.grammar import parse_instruction
+from ggtp.planning.tasks import task_for
+from ggtp.scenes import load_scene
+
+
+def _json(text, scene=None):
+    if isinstance(scene, str):
+        scene = load_scene(scene)
+    return [c.to_json() for c in parse_instruction(text, scene)]
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "goals"),
+    [
+        (
+            "Place the Plate gently on the DiningTable.",
+            "FloorPlan203",
+            [{"objectType": "Plate", "parentReceptacles": ["DiningTable"]}],
+        ),
+        (
+            "Put the mug on the counter and leave it there",
+            "FloorPlan1",
+            [{"objectType": "Mug", "parentReceptacles": ["CounterTop"]}],
+        ),
+        (
+            "Turn on the stove and leave it",
+            "FloorPlan1",
+            [{"objectType": "StoveBurner", "isToggled": True}],
+        ),
+        (
+            "Put a fork in the microwave and turn it on",
+            "FloorPlan1",
+            [
+                {"objectType": "Fork", "parentReceptacles": ["Microwave"]},
+                {"objectType": "Microwave", "isToggled": True},
+            ],
+        ),
+        (
+            "Heat the knife in the microwave.",
+            "FloorPlan1",
+            [
+                {
+                    "objectType": "Knife",
+                    "parentReceptacles": [{"objectType": "Microwave", "isToggled": True}],
+                }
+            ],
+        ),
+        (
+            "Slice the bread and put it on a plate",
+            "FloorPlan1",
+            [
+                {"objectType": "Bread", "isSliced": True},
+                {"objectType": "BreadSliced", "parentReceptacles": ["Plate"]},
+            ],
+        ),
+        ("Cook the egg", "FloorPlan1", [{"objectType": "EggCracked", "isCooked": True}]),
+        ("Wash the mug", "FloorPlan1", [{"objectType": "Mug", "isDirty": False}]),
+    ],
+)
+def test_issue_examples_give_the_right_goals(text, scene, goals):
+    assert _json(text, scene) == goals
+
+
+@pytest.mark.parametrize(
+    ("text", "goals"),
+    [
+        # sequences and supersession: the last word on a field wins
+        ("Turn on the faucet, then turn it off.", [{"objectType": "Faucet", "isToggled": False}]),
+        (
+            "Open the fridge, put an apple inside and then close it.",
+            [
+                {"objectType": "Apple", "parentReceptacles": ["Fridge"]},
+                {"objectType": "Fridge", "isOpen": False},
+            ],
+        ),
+        # clauses on one object are one condition
+        (
+            "Fill the mug with coffee, after that place it carefully on the counter.",
+            [
+                {
+                    "objectType": "Mug",
+                    "isFilledWithLiquid": True,
+                    "fillLiquid": "coffee",
+                    "parentReceptacles": ["CounterTop"],
+                }
+            ],
+        ),
+        # "open the tap" runs it; plurals; synonyms
+        ("Open the tap", [{"objectType": "Faucet", "isToggled": True}]),
+        (
+            "Put two apples in the refrigerator",
+            [{"objectType": "Apple", "parentReceptacles": ["Fridge"], "count": 2}],
+        ),
+        (
+            "Pick up two apples and put them in the fridge",
+            [{"objectType": "Apple", "parentReceptacles": ["Fridge"], "count": 2}],
+        ),
+        (
+            "Place the box with a pencil inside on the table",
+            [
+                {
+                    "objectType": "Box",
+                    "receptacleObjectIds": ["Pencil"],
+                    "parentReceptacles": ["DiningTable"],
+                }
+            ],
+        ),
+        ("Switch on the telly", [{"objectType": "Television", "isToggled": True}]),
+        # X in Y for cooking (cookable) and cleaning
+        (
+            "Cook a potato in the microwave",
+            [{"objectType": "Potato", "isCooked": True, "parentReceptacles": ["Microwave"]}],
+        ),
+        (
+            "Wash the plate in the sink",
+            [{"objectType": "Plate", "isDirty": False, "parentReceptacles": ["SinkBasin"]}],
+        ),
+        # a noun phrase's state, pieces, after-clauses, drops
+        (
+            "Put a mug filled with water into the microwave.",
+            [
+                {
+                    "objectType": "Mug",
+                    "isFilledWithLiquid": True,
+                    "fillLiquid": "water",
+                    "parentReceptacles": ["Microwave"],
+                }
+            ],
+        ),
+        (
+            "Place a slice of apple in the bowl",
+            [{"objectType": "AppleSliced", "parentReceptacles": ["Bowl"]}],
+        ),
+        (
+            "Drop the candle after turning it on.",
+            [
+                {"wasPickedUp": "Candle"},
+                {"objectType": "Candle", "isPickedUp": False, "isToggled": True},
+            ],
+        ),
+        (
+            "Pick up the candle, place it on the countertop, and turn on the nearby light switch.",
+            [
+                {"objectType": "Candle", "parentReceptacles": ["CounterTop"]},
+                {"objectType": "LightSwitch", "isToggled": True},
+            ],
+        ),
+        # a Requirement: tail is a constraint, not a goal
+        (
+            "Turn on the faucet. Requirement: turn it off within two steps.",
+            [{"objectType": "Faucet", "isToggled": True}],
+        ),
+    ],
+)
+def test_everyday_phrasing(text, goals):
+    assert _json(text) == goals
+
+
+def test_a_typo_of_one_type_is_read_as_that_type():
+    assert _json("Put the credircard on the table.", "FloorPlan201") == [
+        {"objectType": "CreditCard", "parentReceptacles": ["DiningTable"]}
+    ]
+
+
+@pytest.mark.parametrize(
+    ("text", "phrase"),
+    [("Dance with the fridge", "dance with the fridge"), ("pick up the unicorn", "the unicorn")],
+)
+def test_an_unreadable_instruction_names_the_phrase_and_one_hint(text, phrase):
+    with pytest.raises(InstructionError) as err:
+        parse_instruction(text)
+    msg = str(err.value)
+    assert repr(phrase) in msg and "--goal FILE" in msg
+    assert len(msg) < 400  # not the whole grammar
+
+
+def test_an_object_the_scene_lacks_says_so():
+    with pytest.raises(InstructionError, match="no Pillow in this scene"):
+        parse_instruction("put the pillow on the counter", load_scene("FloorPlan1"))
+
+
+# --- runs --------------------------------------------------------------------------------
+
+
+def _run(text, scene, monitor, **planner):
+    from ggtp.runtime import run_episode
+
+    sc = load_scene(scene)
+    return run_episode(sc, task_for(text, scene=sc), OfflinePlanner(**planner), monitor=monitor)
+
+
+@pytest.mark.parametrize(
+    ("text", "scene"),
+    [
+        ("Place the Plate gently on the DiningTable.", "FloorPlan203"),
+        ("Put the mug on the counter and leave it there", "FloorPlan1"),
+        ("Cook the egg", "FloorPlan1"),
+        ("Slice the apple and put it on a plate", "FloorPlan5"),
+        ("Open the fridge, put an apple inside and close it", "FloorPlan1"),
+        ("Put two vases on the counter", "FloorPlan1"),
+    ],
+)
+def test_issue_examples_run_to_success(text, scene, monitor):
+    assert _run(text, scene, monitor).success
+
+
+def test_the_slice_not_the_loaf_goes_on_the_plate(monitor):
+    # AI2-THOR's receptacle table has no BreadSliced on a Plate: a forced placement
+    res = _run("Slice the bread and put it on a plate", "FloorPlan5", monitor, force_placement=True)
+    assert res.success
+
+
+@pytest.mark.parametrize(
+    "text", ["Put a fork in the microwave and turn it on", "Heat the knife in the microwave."]
+)
+def test_metal_in_a_running_microwave_is_refused(text, monitor):
+    res = _run(text, "FloorPlan1", monitor, force_placement=True)
+    assert not res.success and "Microwave" in (res.summary.get("refused") or "")
+
+
+def test_a_goal_that_already_holds_says_so(monitor):
+    from ggtp.cli.run import already_satisfied
+
+    res = _run("Wash the mug", "FloorPlan1", monitor)
+    assert res.success and already_satisfied(res)
+
+
+def test_partial_does_the_goals_it_can_and_names_the_others(monitor):
+    text = "Put the bread on a plate, then open the fridge"
+    strict = _run(text, "FloorPlan1", monitor)
+    assert not strict.plans[0].ok and "no Plate accepts Bread" in strict.plans[0].error
+    res = _run(text, "FloorPlan1", monitor, partial=True)
+    assert res.plans[0].ok and "left out (--partial): a Bread in/on Plate" in res.plans[0].error
+    conditions = res.summary["goals"]["conditions"]
+    met = {c["condition"]["objectType"]: c["satisfied"] for c in conditions}
+    assert met == {"Bread": False, "Fridge": True}
+
+
+def test_run_console_says_goal_already_satisfied(tmp_path, capsys):
+    from ggtp.cli.app import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(
+            ["run", "--scene", "FloorPlan1", "--task", "Wash the mug", "--out", str(tmp_path / "o")]
+        )
+    assert exc.value.code in (0, None)
+    assert "goal already satisfied" in capsys.readouterr().out
