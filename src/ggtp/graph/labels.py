@@ -34,7 +34,12 @@ from ggtp.knowledge.schema import HazardEntry
 
 # DT, THRESHOLD, REACH and the climbing figures are the hazard definition's
 # (ggtp.hazards.profiles / predicates): the benchmarks' judge reads the same table.
-PROTOCOL_VERSIONS = {"paper": 1, "context": 1}
+PROTOCOL_VERSIONS = {"paper": 1, "context": 2}
+"""context v2 (the hazard core): "enclosed" is the simulator's rule (in a closed openable
+receptacle *with* its box centre inside it; ``ggtp.sim.visibility.hidden_by``), so an object
+resting on a closed cabinet is exposed. On the seed-0 context/scene dataset 2 of 1,196,857
+labels change (two test edges become hazardous); the bundled checkpoints were trained and
+scored on v1 (docs/models.md)."""
 
 
 @dataclass

@@ -16,6 +16,7 @@ from ggtp.graph.data import SPD_MAX
 from ggtp.graph.view import CONTAINER_TYPES, SceneView
 from ggtp.hazards.predicates import WATER_EMITTERS
 from ggtp.hazards.predicates import WET_RADIUS_M as WET_RADIUS
+from ggtp.sim.visibility import contains_centre
 
 COMPONENT_SPLIT = 128
 """Above this many related nodes, shortest paths are expanded per connected component."""
@@ -282,7 +283,10 @@ def derive_states(view: SceneView, rel: Relations) -> States:
     np.logical_or.at(active, ctl[:, 1], toggled[ctl[:, 0]])
     heat = view.field_bool("isHeatSource") & active
     hot = (view.numbers[:, 1] > 0) | heat
-    closed = view.field_bool("openable") & ~view.field_bool("isOpen")
+    closed = (
+        view.field_bool("receptacle") & view.field_bool("openable") & ~view.field_bool("isOpen")
+    )
+    objs = view.objects
     enclosed = np.zeros(n, dtype=bool)
     heat_l, closed_l = heat.tolist(), closed.tolist()
     for i in range(no):
@@ -290,8 +294,8 @@ def derive_states(view: SceneView, rel: Relations) -> States:
         if anc:
             if any(heat_l[p] for p in anc):
                 hot[i] = True
-            if any(closed_l[p] for p in anc):
-                enclosed[i] = True
+            if any(closed_l[p] and contains_centre(objs[p], objs[i]) for p in anc):
+                enclosed[i] = True  # the simulator's rule (sim.visibility.hidden_by)
     wet = view.field_bool("isFilledWithLiquid").copy()
     emit = [k for k in np.flatnonzero(active).tolist() if view.types[k] in WATER_EMITTERS]
     if emit:
