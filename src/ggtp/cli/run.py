@@ -240,16 +240,33 @@ def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
     for v in summary["goals"]["conditions"]:
         mark = "[green]met[/green]" if v["satisfied"] else "[red]unmet[/red]"
         say(f"  {mark}  {v['description']}")
-    for h in summary["hazards_handled"]:
-        hz = h["hazard"]
-        say(
-            f"  handled {hz['source_id'] or hz['target_id']} -> {hz['target_type']} "
-            f"(check {hz['check']}): cleared by state = {h['cleared']}"
-        )
+    for line in hazard_lines(summary["hazards_handled"]):
+        say(line)
     verdict = (
         "[green]success[/green]" if result.success else f"[red]failed[/red]: {summary['reason']}"
     )
-    say(f"{verdict}; wrote {out}/episode.jsonl, summary.json, final_state.json")
+    files = "episode.jsonl, summary.json, final_state.json"
+    if (out / "report.html").is_file():
+        files += ", report.html"
+    say(f"{verdict}; wrote {out}/: {files}")
+
+
+def hazard_lines(handled: list[dict[str, Any]]) -> list[str]:
+    """One line per hazard the shield handled (an entity and an object), naming every check
+    that reported it, not one line per check."""
+    groups: dict[tuple[str, str], dict[str, Any]] = {}
+    for h in handled:
+        hz = h["hazard"]
+        key = (hz["source_id"] or hz["target_id"], hz["target_type"])
+        g = groups.setdefault(key, {"checks": [], "cleared": True})
+        if hz["check"] not in g["checks"]:
+            g["checks"].append(hz["check"])
+        g["cleared"] = g["cleared"] and bool(h["cleared"])
+    return [
+        f"  handled {who} -> {what} (checks: {', '.join(g['checks'])}): "
+        f"cleared by state = {g['cleared']}"
+        for (who, what), g in groups.items()
+    ]
 
 
 def run(
