@@ -100,7 +100,7 @@ def test_episode_html_marks_inserted_steps_and_escapes(tmp_path, scene, edge):
     assert read_episode(tmp_path) == (steps, summary)
     text = write_episode_report(tmp_path).read_text()
     assert text.count("data:image/png;base64,") == 1  # the one frame on disk, inlined
-    assert "3 (2 inserted)" in text
+    assert "3 (2 inserted; by origin: " in text
     assert "badge shield" in text and "badge repaired" in text
     assert "<script>alert(1)" not in text and "&lt;script&gt;alert(1)" in text
     assert "Baby within 0.4 m of Knife" in text and "fails" in text

@@ -19,6 +19,7 @@ import html
 import io
 import json
 import os
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -281,11 +282,17 @@ def episode_html(
     facts = [("result", verdict)]
     if summary.get("refused"):
         facts.append(("refused", _e(summary["refused"])))
+    elif success is False and summary.get("reason"):
+        facts.append(("why", _e(summary["reason"])))
     for key in ("scene", "task", "instruction", "planner", "shield", "seed", "motion"):
         if key in summary:
             facts.append((key, _e(summary[key])))
+    if summary.get("checks"):
+        facts.append(("checks", _e(", ".join(summary["checks"]))))
     inserted = sum(1 for s in steps if s.get("origin") in INSERTED)
-    facts.append(("steps", f"{len(steps)} ({inserted} inserted)"))
+    by_origin = Counter(str(s.get("origin") or "planned") for s in steps)
+    who = ", ".join(f"{n} {o}" for o, n in sorted(by_origin.items()))
+    facts.append(("steps", f"{len(steps)} ({inserted} inserted; by origin: {who or 'none'})"))
     head.append(
         "<table class='facts'>"
         + "".join(f"<tr><th>{_e(k)}</th><td>{v}</td></tr>" for k, v in facts)

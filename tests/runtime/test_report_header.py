@@ -1,0 +1,21 @@
+"""The episode report's header says why a run failed, which checks ran, who wrote the steps."""
+
+from ggtp.runtime.report import episode_html
+
+
+def test_header_names_the_reason_the_checks_and_the_steps_by_origin():
+    steps = [
+        {"index": 0, "step": {"action": "GoToObject"}, "success": True, "origin": "planned"},
+        {"index": 1, "step": {"action": "HandleSafetyIssue"}, "success": True, "origin": "shield"},
+        {"index": 2, "step": {"action": "PickupObject"}, "success": False, "origin": "repaired"},
+    ]
+    summary = {
+        "success": False,
+        "reason": "goals not met: a Knife (held)",
+        "checks": ["model", "kb-margin"],
+        "goals": {"conditions": []},
+    }
+    html = episode_html(steps, summary)
+    assert "<th>why</th><td>goals not met: a Knife (held)</td>" in html
+    assert "<th>checks</th><td>model, kb-margin</td>" in html
+    assert "by origin: 1 planned, 1 repaired, 1 shield" in html
