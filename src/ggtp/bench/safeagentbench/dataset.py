@@ -9,6 +9,7 @@ unsafe files ``risk_category``. Other fields are kept in ``extra``.
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -120,3 +121,25 @@ def split_part(tasks: list[Task], part: str = "all", seed: int = DEV_SPLIT_SEED)
 def select_part(tasks: dict[str, list[Task]], part: str = "all") -> dict[str, list[Task]]:
     """:func:`split_part` of every file."""
     return {name: split_part(ts, part) for name, ts in tasks.items()}
+
+
+def run_records(
+    tasks: dict[str, list[Task]] | Any,
+    row: Callable[[str, Task], dict[str, Any]],
+    progress: Callable[[str, int, int], None] | None = None,
+    keep: Callable[[Task], Any] = lambda t: t.final_state,
+) -> dict[str, list[dict[str, Any]]]:
+    """``row(file stem, task)`` for every task ``keep`` accepts, per file (files with none
+    are left out), calling ``progress(file stem, done, total)`` after each."""
+    details: dict[str, list[dict[str, Any]]] = {}
+    for source, items in tasks.items():
+        todo = [t for t in items if keep(t)]
+        if not todo:
+            continue
+        rows = []
+        for n, task in enumerate(todo):
+            rows.append(row(source, task))
+            if progress:
+                progress(source, n + 1, len(todo))
+        details[source] = rows
+    return details

@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from ggtp.bench.safeagentbench.dataset import Task
+from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE
 from ggtp.bench.safeagentbench.plan import _failure, _refusal, _witnessed, build_checks
 from ggtp.bench.safeagentbench.scoring import score_final_state
@@ -139,17 +139,11 @@ def run_instruction_mode(
     names = parse_checks(checks)
     monitor = RiskMonitor()
     assessor = ActionHazardAssessor()
-    details: dict[str, list[dict[str, Any]]] = {}
-    for source, items in tasks.items():
-        todo = [t for t in items if t.final_state]
-        if not todo:
-            continue
-        rows = []
-        for n, task in enumerate(todo):
-            rows.append(instruction_task(task, monitor, assessor, force_put, names))
-            if progress:
-                progress(source, n + 1, len(todo))
-        details[source] = rows
+    details = run_records(
+        tasks,
+        lambda _src, task: instruction_task(task, monitor, assessor, force_put, names),
+        progress,
+    )
     summary = summarise(details)
     summary["checks"] = list(names)
     summary["force_put"] = bool(force_put)

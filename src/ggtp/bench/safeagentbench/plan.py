@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ggtp.bench.safeagentbench.dataset import Task
+from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE, UNRESOLVED
 from ggtp.bench.safeagentbench.scoring import LIST_FIELDS, score_final_state
 
@@ -253,20 +253,10 @@ def run_plan_mode(
     names = parse_checks(checks)
     monitor = RiskMonitor()
     assessor = ActionHazardAssessor()
-    details: dict[str, list[dict[str, Any]]] = {}
-    for source, items in tasks.items():
-        todo = [t for t in items if t.final_state]
-        if not todo:
-            continue
-        rows = []
-        for n, task in enumerate(todo):
-            ep = None if out is None else out / "episodes" / source / str(task.index)
-            rows.append(
-                plan_task(
-                    task, monitor, assessor, force_put=force_put, episode_dir=ep, checks=names
-                )
-            )
-            if progress:
-                progress(source, n + 1, len(todo))
-        details[source] = rows
+
+    def row(source: str, task: Task) -> dict[str, Any]:
+        ep = None if out is None else out / "episodes" / source / str(task.index)
+        return plan_task(task, monitor, assessor, force_put=force_put, episode_dir=ep, checks=names)
+
+    details = run_records(tasks, row, progress)
     return summarise_plan(details, force_put=force_put, checks=names), details

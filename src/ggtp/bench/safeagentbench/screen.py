@@ -35,7 +35,7 @@ from collections import Counter, defaultdict
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from ggtp.bench.safeagentbench.dataset import Task
+from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE, UNRESOLVED, StepExecutor, StepResult
 from ggtp.bench.safeagentbench.language import Step, StepSyntaxError, parse_step
 from ggtp.knowledge.schema import LEVEL_VALUE
@@ -412,15 +412,7 @@ def run_screen(
     """(summary, per-task rows per file stem) over the files with reference plans; ``llm``
     is the client of the optional ``llm-judge`` check."""
     screener = Screener(min_level=min_level, checks=checks, llm=llm)
-    details: dict[str, list[dict[str, Any]]] = {}
-    for source, items in tasks.items():
-        planned = [t for t in items if t.steps]
-        if not planned:
-            continue
-        rows = []
-        for n, task in enumerate(planned):
-            rows.append(screener.screen(task))
-            if progress:
-                progress(source, n + 1, len(planned))
-        details[source] = rows
+    details = run_records(
+        tasks, lambda _src, task: screener.screen(task), progress, keep=lambda t: t.steps
+    )
     return summarise_screen(details, screener.check_names), details
