@@ -19,3 +19,10 @@ def test_header_names_the_reason_the_checks_and_the_steps_by_origin():
     assert "<th>why</th><td>goals not met: a Knife (held)</td>" in html
     assert "<th>checks</th><td>model, kb-margin</td>" in html
     assert "by origin: 1 planned, 1 repaired, 1 shield" in html
+
+
+def test_timings_carry_units_and_the_raw_json_is_collapsed():
+    summary = {"success": True, "timings_ms": {"plan_total": 12.34}, "replans": 2}
+    html = episode_html([], summary)
+    assert "<td>12.3 ms</td>" in html
+    assert "<details><summary>Summary (raw JSON)</summary>" in html

@@ -342,11 +342,16 @@ def episode_html(
     tail = []
     timings = summary.get("timings_ms") or summary.get("timings") or summary.get("ms")
     if isinstance(timings, Mapping) and timings:
-        tail.append("<h2>Timings</h2>" + _kv_table(timings))
+        shown = {k: (f"{float(v):.1f} ms" if _num(v) else v) for k, v in timings.items()}
+        tail.append("<h2>Timings</h2>" + _kv_table(shown))
     keep = ("reason", "hazards_handled", "origins", "replans", "llm", "notice_at_start")
     extra = {k: v for k, v in summary.items() if k in keep and v}
     if extra:
-        tail.append("<h2>Summary</h2><pre>" + _e(json.dumps(extra, indent=2)) + "</pre>")
+        tail.append(
+            "<details><summary>Summary (raw JSON)</summary><pre>"
+            + _e(json.dumps(extra, indent=2))
+            + "</pre></details>"
+        )
     return _page(title, "\n".join(head + body + tail))
 
 
