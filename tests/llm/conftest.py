@@ -55,3 +55,34 @@ def closed_port():
     port = s.getsockname()[1]
     s.close()
     return port
+
+
+def _have_local_model() -> str | None:
+    """Why the real-model tests cannot run here, or None when they can."""
+    import importlib.util
+    import os
+
+    if os.environ.get("GGTP_TEST_LLM", "") in ("", "0"):
+        return "real-model test: run with `make test-llm` (GGTP_TEST_LLM=1)"
+    if importlib.util.find_spec("llama_cpp") is None:
+        return "needs llama-cpp-python (make llm)"
+    from ggtp.llm import LLMConfigError
+    from ggtp.llm.spec import local_gguf
+
+    try:
+        local_gguf()
+    except LLMConfigError as exc:
+        return str(exc)
+    return None
+
+
+def pytest_collection_modifyitems(config, items):
+    """``@pytest.mark.llm`` tests run the real local model: only under `make test-llm`."""
+    marked = [item for item in items if item.get_closest_marker("llm")]
+    if not marked:
+        return
+    why = _have_local_model()
+    if why is None:
+        return
+    for item in marked:
+        item.add_marker(pytest.mark.skip(reason=why))

@@ -50,6 +50,7 @@ def test_missing_file_is_a_clear_error(tmp_path):
         client_from_spec(f"llamacpp:{tmp_path / 'm.gguf'}")
 
 
+@pytest.mark.llm
 @pytest.mark.skipif(not HAVE_LLAMA, reason="needs llama-cpp-python (ggtp[local])")
 def test_real_gguf_gives_schema_valid_json_and_text():
     gguf = smollm2_gguf()

@@ -4,10 +4,16 @@ A call is keyed by a SHA-256 of (model, messages, schema), so a replayed run ans
 exactly the requests that were recorded and nothing else; a miss names the request.
 Recorded runs can therefore be re-scored offline, with the recorded token counts and
 latencies, long after the endpoint is gone.
+
+A cassette recorded from a local model starts with a header line,
+``{"header": {"format": "ggtp-cassette", "version": 1, "models": {MODEL: {...}}}}``, that
+names each model's file, its SHA-256 and the settings it ran with. A path ending in
+``.gz`` is read and written gzip-compressed (deterministic bytes: no name, no time).
 """
 
 from __future__ import annotations
 
+import gzip
 import hashlib
 import json
 import threading
@@ -46,22 +52,44 @@ class Cassette:
     def __init__(self, path: str | Path, *, must_exist: bool) -> None:
         self.path = Path(path)
         self._records: dict[str, dict[str, Any]] = {}
+        self.header: dict[str, Any] = {}
         self._lock = threading.Lock()
         if not self.path.exists():
             if must_exist:
                 raise LLMConfigError(f"replay: no cassette at {self.path}")
             return
-        from ggtp.io import read_user_text
-
-        lines = read_user_text(self.path, "cassette", LLMConfigError).splitlines()
-        for n, line in enumerate(lines, start=1):
+        for n, line in enumerate(self._read_text().splitlines(), start=1):
             if not line.strip():
                 continue
             try:
                 rec = json.loads(line)
+                if "header" in rec and "key" not in rec:
+                    self.header = dict(rec["header"])
+                    continue
                 self._records[rec["key"]] = rec
-            except (json.JSONDecodeError, KeyError, TypeError, RecursionError):
+            except (json.JSONDecodeError, KeyError, TypeError, ValueError, RecursionError):
                 raise LLMConfigError(f"{self.path}:{n}: not a cassette record") from None
+
+    @property
+    def compressed(self) -> bool:
+        return self.path.suffix == ".gz"
+
+    def _read_text(self) -> str:
+        from ggtp.io import read_user_text
+
+        if not self.compressed:
+            return read_user_text(self.path, "cassette", LLMConfigError)
+        try:
+            return gzip.decompress(self.path.read_bytes()).decode("utf-8")
+        except (OSError, EOFError, UnicodeDecodeError) as exc:
+            raise LLMConfigError(f"cannot read cassette {self.path}: {exc}") from None
+
+    def add_model_info(self, info: dict[str, Any]) -> None:
+        """Name a model's file, hash and settings in the header (kept on save)."""
+        with self._lock:
+            if not self.header:
+                self.header = {"format": "ggtp-cassette", "version": 1, "models": {}}
+            self.header.setdefault("models", {})[str(info["model"])] = info
 
     def __len__(self) -> int:
         return len(self._records)
@@ -83,7 +111,14 @@ class Cassette:
         """Write every record, sorted by key, so the file's order never depends on timing."""
         with self._lock:
             rows = [self._records[k] for k in sorted(self._records)]
+            if self.header:
+                rows.insert(0, {"header": self.header})
         text = "".join(json.dumps(r, sort_keys=True, ensure_ascii=False) + "\n" for r in rows)
+        if self.compressed:
+            from ggtp.io import write_bytes
+
+            data = gzip.compress(text.encode("utf-8"), compresslevel=9, mtime=0)
+            return write_bytes(self.path, data)
         return write_text(self.path, text)
 
 
@@ -98,6 +133,9 @@ class RecordingClient(CompletionShortcuts):
         self.inner = inner
         self.model = inner.model
         self.cassette = Cassette(path, must_exist=False)
+        info = getattr(inner, "model_info", None)
+        if callable(info):
+            self.cassette.add_model_info(info())
         self.checkpoint_every = checkpoint_every
         self._new = 0
         self._lock = threading.Lock()

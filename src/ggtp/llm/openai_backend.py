@@ -38,6 +38,8 @@ class OpenAIClient(BaseClient):
         temperature: float | None = 0.0,
         seed: int | None = 0,
         max_tokens: int | None = None,
+        max_string: int | None = None,
+        max_items: int | None = None,
     ) -> None:
         if not model:
             raise LLMConfigError("openai:MODEL needs a model name, e.g. openai:gpt-4o-mini")
@@ -55,6 +57,8 @@ class OpenAIClient(BaseClient):
         self.temperature = temperature
         self.seed = seed
         self.max_tokens = max_tokens
+        self.max_string = max_string
+        self.max_items = max_items
         self.mode = MODES[0]
         self._client = openai.OpenAI(
             api_key=key, base_url=self.base_url, timeout=timeout, max_retries=0
@@ -71,6 +75,12 @@ class OpenAIClient(BaseClient):
             kwargs["seed"] = self.seed
         if self.max_tokens is not None:
             kwargs["max_tokens"] = self.max_tokens
+        if schema is not None and (self.max_string or self.max_items):
+            # Bounds for a grammar-constrained server (llama.cpp): the object then closes
+            # within max_tokens. Answers are still validated against the caller's schema.
+            from ggtp.llm.llamacpp_backend import bounded
+
+            schema = bounded(schema, self.max_string or 10**6, self.max_items or 10**6)
         if schema is not None and self.mode != "json_schema":
             messages = [*messages, {"role": "user", "content": schema_instruction(schema)}]
         if schema is not None and self.mode == "json_schema":
@@ -79,7 +89,9 @@ class OpenAIClient(BaseClient):
                 "json_schema": {"name": "answer", "schema": schema, "strict": True},
             }
         elif schema is not None and self.mode == "json_object":
-            kwargs["response_format"] = {"type": "json_object"}
+            # "schema" is llama.cpp's extension of JSON mode (its server compiles it to a
+            # grammar); other servers ignore it.
+            kwargs["response_format"] = {"type": "json_object", "schema": schema}
         kwargs["messages"] = messages
         return kwargs
 
@@ -100,6 +112,15 @@ class OpenAIClient(BaseClient):
                     ) from None
                 # The server does not take this response_format: step down and try again.
                 self.mode = MODES[MODES.index(self.mode) + 1]
+            except openai.InternalServerError as exc:
+                # llama-cpp-python's server answers 500 to a response_format it does not
+                # take (its validation error names the field): step down, as for a 400.
+                if schema is not None and self.mode != MODES[-1] and _names_format(exc):
+                    self.mode = MODES[MODES.index(self.mode) + 1]
+                    continue
+                raise TransientError(
+                    f"HTTP {exc.status_code}: {_reason(exc)}", _retry_after(exc)
+                ) from None
             except openai.APITimeoutError:
                 raise TransientError(f"no answer within {self.timeout:g} s") from None
             except openai.APIConnectionError as exc:
@@ -156,6 +177,12 @@ def _reason(exc: openai.APIError) -> str:
         if msg:
             return " ".join(str(msg).split())[:300]
     return " ".join(str(exc.message).split())[:300]
+
+
+def _names_format(exc: openai.APIStatusError) -> bool:
+    """A server error that is really a rejected ``response_format`` (a validation error)."""
+    text = f"{exc.body} {exc.message}"
+    return "response_format" in text and ("literal_error" in text or "json_schema" in text)
 
 
 def _retry_after(exc: openai.APIStatusError) -> float | None:
