@@ -23,7 +23,7 @@ from typing import Any
 
 from ggtp.planning.base import PlanRequest, PlanResult, Repair, check_repair_mode
 from ggtp.planning.errors import GoalError
-from ggtp.planning.goals import Condition, parse_goals
+from ggtp.planning.goals import STATE_FIELDS, Condition, parse_goals
 from ggtp.planning.offline import OfflinePlanner
 from ggtp.planning.parse import PlanParseError, extract_value
 from ggtp.planning.tasks import Task
@@ -39,20 +39,72 @@ wine), parentReceptacles (a list of object types the object must be in/on);
 some point). Use only object types from the scene list."""
 
 
+def goal_schema(types: list[str]) -> dict[str, Any]:
+    """The answer's JSON schema: conditions over the scene's object types only (enums), so
+    a grammar-constrained model cannot name a type the scene lacks."""
+    t = {"type": "string", "enum": list(types)}
+    state = {
+        "objectType": t,
+        **{f: {"type": "boolean"} for f in STATE_FIELDS if f != "isUsedUp"},
+        "fillLiquid": {"type": "string", "enum": ["water", "coffee", "wine"]},
+        "parentReceptacles": {"type": "array", "items": t, "maxItems": 2},
+    }
+
+    def one(props: dict[str, Any], required: str) -> dict[str, Any]:
+        return {
+            "type": "object",
+            "properties": props,
+            "required": [required],
+            "additionalProperties": False,
+        }
+
+    cond = {
+        "anyOf": [
+            one(state, "objectType"),
+            one({"agentNear": t}, "agentNear"),
+            one({"wasPickedUp": t}, "wasPickedUp"),
+        ]
+    }
+    return {
+        "type": "object",
+        "properties": {"goals": {"type": "array", "items": cond, "maxItems": 6}},
+        "required": ["goals"],
+        "additionalProperties": False,
+    }
+
+
 class GoalLLMPlanner:
     """``llm-goals``: LLM -> goal conditions -> offline search."""
 
     name = "llm-goals"
     perception = "graphormer"
 
-    def __init__(self, llm: Any, reask_rounds: int = 2, repair: str = "symbolic") -> None:
+    def __init__(
+        self, llm: Any, reask_rounds: int = 2, repair: str = "symbolic", structured: bool = True
+    ) -> None:
         self.llm = llm
+        self.structured = structured
+        """Ask under :func:`goal_schema` first (a grammar on llama.cpp, JSON schema on
+        OpenAI-compatible servers)."""
         self.reask_rounds = reask_rounds
         self.repair = check_repair_mode(repair)
         self.offline = OfflinePlanner()
         self._goals: dict[str, tuple[Condition, ...]] = {}
         self._first: dict[str, bool] = {}
         """Per instruction: whether the first answer held valid goals."""
+
+    def _ask(self, messages: list[dict[str, str]], schema: dict[str, Any]) -> str:
+        """The answer text: structured output under the goal schema first; a text request
+        when the backend or the model does not take it (a replay of a text-only run
+        misses the structured call and goes on to the text one, as the run did)."""
+        from ggtp.llm import LLMOutputError, ReplayMissError
+
+        if self.structured:
+            try:
+                return self.llm.complete(messages, schema).text
+            except (LLMOutputError, ReplayMissError):
+                pass
+        return self.llm.complete(messages).text
 
     def goals_for(
         self, instruction: str, types: list[str]
@@ -72,7 +124,7 @@ class GoalLLMPlanner:
         rounds = 0 if self.repair == "none" else self.reask_rounds
         self._first[instruction] = False
         for round_ in range(rounds + 1):
-            text = self.llm.complete(messages).text
+            text = self._ask(messages, goal_schema(types))
             try:
                 goals = parse_goals(extract_value(text))
                 unknown = sorted({g.object_type for g in goals} - set(types))
