@@ -26,3 +26,29 @@ def test_timings_carry_units_and_the_raw_json_is_collapsed():
     html = episode_html([], summary)
     assert "<td>12.3 ms</td>" in html
     assert "<details><summary>Summary (raw JSON)</summary>" in html
+
+
+def test_plans_list_what_repair_changed():
+    summary = {
+        "success": True,
+        "plans": [
+            {
+                "planner": "llm-graphormer",
+                "parsed": True,
+                "repair": "symbolic",
+                "steps": 4,
+                "error": "",
+                "repairs": [
+                    {
+                        "index": 2,
+                        "kind": "dropped",
+                        "steps": [{"action": "PickupObject", "object_id": "HousePlant"}],
+                        "reason": "not pickupable",
+                    }
+                ],
+            }
+        ],
+    }
+    html = episode_html([], summary)
+    assert "<h2>Plans</h2>" in html
+    assert "dropped at 2: PickupObject HousePlant (not pickupable)" in html

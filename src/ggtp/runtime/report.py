@@ -339,7 +339,7 @@ def episode_html(
             f"<p class='muted'>held: {_e(', '.join(rec.get('held') or []) or 'nothing')}; "
             f"timing: {_ms(rec.get('ms')) or 'n/a'}</p></div></div>"
         )
-    tail = []
+    tail = [_plans(summary)] if summary.get("plans") else []
     timings = summary.get("timings_ms") or summary.get("timings") or summary.get("ms")
     if isinstance(timings, Mapping) and timings:
         shown = {k: (f"{float(v):.1f} ms" if _num(v) else v) for k, v in timings.items()}
@@ -353,6 +353,34 @@ def episode_html(
             + "</pre></details>"
         )
     return _page(title, "\n".join(head + body + tail))
+
+
+def _plans(summary: Mapping[str, Any]) -> str:
+    """Every planning call: whether its answer held a plan, the repair mode, and every change
+    re-asking or repair made to it (a step the LLM wrote and repair dropped shows here)."""
+    rows = []
+    for n, p in enumerate(summary.get("plans") or []):
+        changes = "; ".join(
+            f"{r.get('kind')} at {r.get('index')}: "
+            + " ".join(
+                f"{x.get('action')} {x.get('object_id') or ''}".strip()
+                for x in r.get("steps") or []
+            )
+            + (f" ({r.get('reason')})" if r.get("reason") else "")
+            for r in p.get("repairs") or []
+        )
+        parsed = p.get("parsed")
+        rows.append(
+            f"<tr><td>{n}</td><td>{_e(p.get('planner', ''))}</td>"
+            f"<td>{_e('-' if parsed is None else parsed)}</td><td>{_e(p.get('repair') or '-')}</td>"
+            f"<td>{_e(p.get('steps', ''))}</td><td>{_e(changes or '-')}</td>"
+            f"<td>{_e(p.get('error') or '')}</td></tr>"
+        )
+    head = "".join(
+        f"<th>{h}</th>"
+        for h in ("plan", "planner", "answer held a plan", "repair", "steps", "changes", "error")
+    )
+    return f"<h2>Plans</h2><table><tr>{head}</tr>{''.join(rows)}</table>"
 
 
 def _kv_table(d: Mapping[str, Any]) -> str:
