@@ -58,13 +58,3 @@ CLIMB_BONUS_M = 0.6
 CLIMB_RADIUS_M = 0.75
 """A climbable helps when it stands this close (horizontal) to the entity and to the
 hazard's support."""
-
-
-def profile(kind: str) -> EntityProfile | None:
-    """The profile of an entity kind, or None for a kind GGTP does not model."""
-    return PROFILES.get(kind)
-
-
-def is_vulnerable(kind: str) -> bool:
-    p = PROFILES.get(kind)
-    return bool(p and p.vulnerable)

@@ -47,11 +47,6 @@ def _load() -> None:
     import ggtp.hazards.checks  # noqa: F401  (registers the built-in checks)
 
 
-def check_names() -> tuple[str, ...]:
-    _load()
-    return tuple(CHECKS)
-
-
 def parse_checks(spec: str | Iterable[str]) -> tuple[str, ...]:
     """Check names from ``"model,kb-margin"``, ``"all"``, ``"none"`` or a list of those;
     an unknown name is an error listing the choices (with a "did you mean")."""
