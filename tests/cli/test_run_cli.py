@@ -169,7 +169,9 @@ def test_llm_goals_planner_asks_for_goals_and_plans_offline(tmp_path, capsys, fa
     )
     summary = json.loads(stdout)
     assert code in (0, None) and summary["success"], summary["reason"]
-    assert len(srv.requests) == 2 and summary["plans"][0]["repairs"][0]["kind"] == "reasked"
+    # asked under the goal schema (the scene's types as enums), "Unicorn" is re-asked with
+    # the validation error by the client itself; a text answer would be re-asked by the planner
+    assert len(srv.requests) == 2 and "Unicorn" in json.dumps(srv.requests[1])
     assert summary["planner"] == "llm-goals"
 
 
