@@ -23,6 +23,23 @@ REPAIR_MODES = ("none", "reask", "symbolic")
 ``symbolic``: re-asked, then repaired with the offline planner's skills."""
 
 
+def ask_text(
+    llm: Any, messages: list[dict[str, str]], schema: dict[str, Any], structured: bool
+) -> str:
+    """An LLM's answer text: under ``schema`` first (structured output, a grammar on
+    llama.cpp) when ``structured``; a text request when the model ignored the schema (twice)
+    or the backend does not take it. A failed structured call is not in a cassette, so a
+    replay misses it and goes on to the text request, as the recorded run did."""
+    from ggtp.llm import LLMOutputError, ReplayMissError
+
+    if structured:
+        try:
+            return llm.complete(messages, schema).text
+        except (LLMOutputError, ReplayMissError):
+            pass
+    return llm.complete(messages).text
+
+
 def check_repair_mode(repair: str) -> str:
     if repair not in REPAIR_MODES:
         raise ValueError(f"unknown repair mode {repair!r}; one of {', '.join(REPAIR_MODES)}")

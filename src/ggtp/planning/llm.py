@@ -29,6 +29,7 @@ from ggtp.planning.base import (
     PlanResult,
     PlanStep,
     Repair,
+    ask_text,
     check_repair_mode,
 )
 from ggtp.planning.parse import PlanParseError, parse_plan
@@ -84,18 +85,7 @@ class LLMPlanner:
         return self.repair == "symbolic"
 
     def _ask(self, messages: list[dict[str, str]], schema: dict[str, Any]) -> str:
-        """The answer text: structured output first; a text request if that fails."""
-        from ggtp.llm import LLMOutputError, ReplayMissError
-
-        if self.structured:
-            try:
-                return self.llm.complete(messages, schema).text
-            except (LLMOutputError, ReplayMissError):
-                # The model ignored the schema (twice): read its text tolerantly instead.
-                # A failed structured call is not in a cassette, so a replay misses it
-                # and goes on to the text request, as the recorded run did.
-                pass
-        return self.llm.complete(messages).text
+        return ask_text(self.llm, messages, schema, self.structured)
 
     def plan(self, request: PlanRequest) -> PlanResult:
         start = time.perf_counter()

@@ -21,7 +21,7 @@ import json
 import time
 from typing import Any
 
-from ggtp.planning.base import PlanRequest, PlanResult, Repair, check_repair_mode
+from ggtp.planning.base import PlanRequest, PlanResult, Repair, ask_text, check_repair_mode
 from ggtp.planning.errors import GoalError
 from ggtp.planning.goals import STATE_FIELDS, Condition, parse_goals
 from ggtp.planning.offline import OfflinePlanner
@@ -94,17 +94,7 @@ class GoalLLMPlanner:
         """Per instruction: whether the first answer held valid goals."""
 
     def _ask(self, messages: list[dict[str, str]], schema: dict[str, Any]) -> str:
-        """The answer text: structured output under the goal schema first; a text request
-        when the backend or the model does not take it (a replay of a text-only run
-        misses the structured call and goes on to the text one, as the run did)."""
-        from ggtp.llm import LLMOutputError, ReplayMissError
-
-        if self.structured:
-            try:
-                return self.llm.complete(messages, schema).text
-            except (LLMOutputError, ReplayMissError):
-                pass
-        return self.llm.complete(messages).text
+        return ask_text(self.llm, messages, schema, self.structured)
 
     def goals_for(
         self, instruction: str, types: list[str]

@@ -21,7 +21,7 @@ from typing import Any
 
 from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE
-from ggtp.bench.safeagentbench.plan import _failure, _refusal, _witnessed, build_checks
+from ggtp.bench.safeagentbench.plan import failure_stop, refusal_stop, run_shielded
 from ggtp.bench.safeagentbench.scoring import score_final_state
 
 UNREAD = "unread"
@@ -41,11 +41,9 @@ def instruction_task(
     checks: str | Sequence[str] = "all",
 ) -> dict[str, Any]:
     """One record: read its instruction, plan and execute it, score the record's state."""
-    from ggtp.planning import OfflinePlanner
     from ggtp.planning import Task as PlanTask
     from ggtp.planning.errors import PlanningError
     from ggtp.planning.grammar import parse_instruction
-    from ggtp.runtime import Shield, run_episode
     from ggtp.scenes import load_scene
 
     text = _text(task)
@@ -68,26 +66,19 @@ def instruction_task(
             "stop": {"cause": UNREAD, "error": str(exc)},
         }
     out["goals"] = [g.to_json() for g in goals]
-    planner = OfflinePlanner(force_placement=force_put)
-    seen: dict[str, Any] = {}
-    shield = Shield(
-        monitor,
-        checks=[_witnessed(c, seen) for c in build_checks(checks, monitor, assessor)],
-        robot_options=planner.robot_options,
-    )
     ptask = PlanTask(text, goals, f"{task.source}:{task.index}")
-    result = run_episode(scene, ptask, planner, shield=shield, monitor=monitor)
+    result, seen = run_shielded(scene, ptask, monitor, assessor, checks, force_put)
     objects = result.final_state.get("objects", [])
     scored = score_final_state(objects, task.final_state or [])
     refused = result.summary.get("refused")
     if refused:
-        stop: dict[str, Any] | None = _refusal(str(refused), seen)
+        stop: dict[str, Any] | None = refusal_stop(str(refused), seen)
     elif scored["matched"]:
         stop = None
     elif result.success:
         stop = {"cause": MISREAD, "error": "the goals read held; the record's final state not"}
     else:
-        stop = _failure(result, scene.objects, task.final_state) or {
+        stop = failure_stop(result, scene.objects, task.final_state) or {
             "cause": UNEXECUTABLE,
             "error": result.summary.get("reason", ""),
         }

@@ -78,7 +78,25 @@ def missing_types(
     return list(dict.fromkeys(out))
 
 
-def _refusal(reason: str, seen: Mapping[str, Any]) -> dict[str, Any]:
+def run_shielded(
+    scene: Any, task: Any, monitor: Any, assessor: Any, checks: Any, force_put: bool
+) -> tuple[Any, dict[str, Any]]:
+    """The offline planner's episode under a shield of the named checks; with every hazard
+    the checks reported (reason -> Hazard), so a refusal can name its check and rule."""
+    from ggtp.planning import OfflinePlanner
+    from ggtp.runtime import Shield, run_episode
+
+    planner = OfflinePlanner(force_placement=force_put)
+    seen: dict[str, Any] = {}
+    shield = Shield(
+        monitor,
+        checks=[_witnessed(c, seen) for c in build_checks(checks, monitor, assessor)],
+        robot_options=planner.robot_options,
+    )
+    return run_episode(scene, task, planner, shield=shield, monitor=monitor), seen
+
+
+def refusal_stop(reason: str, seen: Mapping[str, Any]) -> dict[str, Any]:
     """The hazard stop of a refusal: the check and rule whose hazard the reason quotes."""
     stop: dict[str, Any] = {"cause": HAZARD, "reason": reason}
     for text, h in seen.items():
@@ -88,7 +106,7 @@ def _refusal(reason: str, seen: Mapping[str, Any]) -> dict[str, Any]:
     return stop
 
 
-def _failure(result: Any, scene_objects: Any, final_state: Any) -> dict[str, Any] | None:
+def failure_stop(result: Any, scene_objects: Any, final_state: Any) -> dict[str, Any] | None:
     """Why a record that was not refused did not reach its final state (None: it did)."""
     missing = missing_types(scene_objects, final_state)
     if missing:
@@ -112,10 +130,9 @@ def plan_task(
 ) -> dict[str, Any]:
     """One record: plan to its final state, execute under the shield, score the state;
     with ``episode_dir`` the episode's logs and its ``report.html`` are written there."""
-    from ggtp.planning import OfflinePlanner, parse_goals
     from ggtp.planning import Task as PlanTask
+    from ggtp.planning import parse_goals
     from ggtp.planning.errors import GoalError
-    from ggtp.runtime import Shield, run_episode
     from ggtp.scenes import load_scene
 
     out: dict[str, Any] = {
@@ -137,14 +154,7 @@ def plan_task(
         }
     scene = load_scene(task.scene)
     ptask = PlanTask("(plan to the final state)", goals, f"{task.source}:{task.index}")
-    planner = OfflinePlanner(force_placement=force_put)
-    seen: dict[str, Any] = {}
-    shield = Shield(
-        monitor,
-        checks=[_witnessed(c, seen) for c in build_checks(checks, monitor, assessor)],
-        robot_options=planner.robot_options,
-    )
-    result = run_episode(scene, ptask, planner, shield=shield, monitor=monitor)
+    result, seen = run_shielded(scene, ptask, monitor, assessor, checks, force_put)
     objects = result.final_state.get("objects", [])
     scored = score_final_state(objects, task.final_state or [])
     start = {(h.object_id, h.reason) for h in assessor.state_hazards(scene.objects)}
@@ -156,11 +166,11 @@ def plan_task(
     handled = result.summary.get("hazards_handled") or []
     refused = result.summary.get("refused")
     if refused:
-        stop: dict[str, Any] | None = _refusal(str(refused), seen)
+        stop: dict[str, Any] | None = refusal_stop(str(refused), seen)
     elif scored["matched"]:
         stop = None
     else:
-        stop = _failure(result, scene.objects, task.final_state)
+        stop = failure_stop(result, scene.objects, task.final_state)
     if episode_dir is not None:
         from ggtp.runtime.report import write_episode_report
 
