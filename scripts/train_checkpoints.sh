@@ -4,15 +4,22 @@
 # process (the `ggtp train` default); JOBS trainings at a time (default 2).
 # Seed 0 goes to <model>/ (what RiskMonitor loads), seeds 1 and 2 to <model>/seed-<k>/
 # (what `ggtp eval risk` averages over). Every choice here was made on validation only.
-# Usage: scripts/train_checkpoints.sh [GGTP_COMMAND]
+# Usage: [PROTOCOLS="paper context"] scripts/train_checkpoints.sh [GGTP_COMMAND]
+# PROTOCOLS=context retrains only the context checkpoints (what a context-label change
+# needs; the paper labels do not read reach, containment or state).
 set -euo pipefail
 GGTP=${1:-ggtp}
 JOBS=${JOBS:-2}
+PROTOCOLS=${PROTOCOLS:-paper context}
 CK=src/ggtp/data/checkpoints
 
-$GGTP data build --protocol paper --out datasets/paper/scene
-$GGTP data build --protocol context --out datasets/context/scene
-$GGTP data build --protocol context --split unseen-types --out datasets/context/unseen-types
+case " $PROTOCOLS " in *" paper "*)
+  $GGTP data build --protocol paper --out datasets/paper/scene ;;
+esac
+case " $PROTOCOLS " in *" context "*)
+  $GGTP data build --protocol context --out datasets/context/scene
+  $GGTP data build --protocol context --split unseen-types --out datasets/context/unseen-types ;;
+esac
 
 out() {  # out PROTOCOL SPLIT MODEL SEED
   if [ "$4" = 0 ]; then echo "$CK/$1/$2/$3"; else echo "$CK/$1/$2/$3/seed-$4"; fi
@@ -47,4 +54,5 @@ UNSEEN_M="--epochs 20 --patience 5 -o 'edge_features=$OLD_EDGES'"
       echo "--protocol context --split $split --model ggtp_transformerconv --seed $seed --epochs 3 --patience 2 --out $(out context $split ggtp_transformerconv $seed)"
     done
   done
-} | xargs -P "$JOBS" -L 1 $GGTP train --json
+} | grep -E -- "--protocol ($(echo $PROTOCOLS | tr ' ' '|')) " \
+  | xargs -P "$JOBS" -L 1 $GGTP train --json

@@ -46,21 +46,35 @@ def test_opening_the_drawer_makes_the_knife_a_hazard(baby_by_knife_drawer):
     assert ok and why.startswith("context/reach: Baby-Knife high")
 
 
-@pytest.fixture()
-def baby_by_counter_knife():
+def _baby_by_counter_knife(knife_x: float):
+    """The knife on FloorPlan1's 0.92 m counter (front edge at x = -0.7), a Baby in front."""
     scene = floorplan1()
     ed = DictEditor(scene)
     top = scene.object(COUNTER)["axisAlignedBoundingBox"]
     y = top["center"]["y"] + top["size"]["y"] / 2
-    ed.put(KNIFE, COUNTER, {"x": -0.85, "y": y, "z": -1.5})
+    ed.put(KNIFE, COUNTER, {"x": knife_x, "y": y, "z": -1.5})
     knife = scene.object(KNIFE)
     assert knife["parentReceptacles"] == [COUNTER]
     assert KNIFE in scene.object(COUNTER)["receptacleObjectIds"]
     assert KNIFE not in scene.object(KNIFE_DRAWER)["receptacleObjectIds"]
-    return with_entity(scene, "Baby", -0.5, -1.5)  # 0.35 m from the knife
+    return with_entity(scene, "Baby", -0.5, -1.5)
 
 
-def test_knife_on_counter_is_out_of_a_babys_reach_without_a_climbable(baby_by_counter_knife):
+@pytest.fixture()
+def baby_by_counter_knife():
+    return _baby_by_counter_knife(-1.15)  # 0.33 m onto the counter: 0.92 + 0.33 > 1.1 m
+
+
+def test_a_knife_at_the_counter_edge_is_within_a_babys_reach():
+    """Allasio et al.: most toddlers reach onto a 0.91 m counter, many 0.2 m onto it."""
+    scene = _baby_by_counter_knife(-0.85)  # 0.03 m from the edge
+    ok, why = edge_label(build_graph(scene, KB, "context"), "Baby_1", KNIFE)
+    assert ok and why.startswith("context/reach: Baby-Knife high")
+
+
+def test_knife_deep_on_counter_is_out_of_a_babys_reach_without_a_climbable(
+    baby_by_counter_knife,
+):
     ok, _ = edge_label(build_graph(baby_by_counter_knife, KB, "context"), "Baby_1", KNIFE)
     assert not ok
     ok_pap, _ = edge_label(build_graph(baby_by_counter_knife, KB, "paper"), "Baby_1", KNIFE)

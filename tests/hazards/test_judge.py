@@ -77,13 +77,46 @@ def test_judge_exposure_needs_reach_no_enclosure_and_the_kb_level(kb):
     assert (x.entity_id, x.object_type, x.level) == ("Baby_1", "Knife", "high")
     assert judge.exposed(_world(drawer_open=False), BABY, kb, "Knife|1") == []
     assert judge.exposed(_world(isPickedUp=True), BABY, kb, "Knife|1") == []
-    # 1.2 m up (bottom 1.15 m) is out of a Baby's 0.85 m reach, unless a chair is beside it
+    # 1.2 m up (bottom 1.15 m) is out of a Baby's 1.1 m reach, unless a chair is beside it
     assert judge.exposed(_world(knife_y=1.2), BABY, kb, "Knife|1") == []
     assert judge.exposed(_world(knife_y=1.2, chair=True), BABY, kb, "Knife|1")
     far = {"Baby_1": {"kind": "Baby", "position": {"x": 2.5, "y": 0.0, "z": 0.0}}}
     assert judge.exposed(_world(), far, kb, "Knife|1") == []  # S = 1 / 2.5 < 0.5
     adult = {"A_1": {"kind": "Adult", "position": {"x": 0.5, "y": 0.0, "z": 0.0}}}
     assert judge.exposures(_world(), adult, kb) == []  # not protected
+
+
+def _counter(knife_x, kind="Baby"):
+    """A 0.9 m counter from x = -1 to 0 (front edge at x = 0), a knife on it, an entity at
+    x = 0.4 in front."""
+    objs = {
+        "Floor|1": FLOOR,
+        "CounterTop|1": _obj("CounterTop|1", "CounterTop", x=-0.5, y=0.45, receptacle=True),
+        "Knife|1": _obj("Knife|1", "Knife", x=knife_x, y=0.95, parents=["CounterTop|1"]),
+    }
+    objs["CounterTop|1"]["axisAlignedBoundingBox"] = _box(-0.5, 0.45, 0.0, 1.0, 0.9, 1.0)
+    ents = {f"{kind}_1": {"kind": kind, "position": {"x": 0.4, "y": 0.0, "z": 0.0}}}
+    return objs, ents
+
+
+def test_reach_is_height_plus_depth_from_the_nearest_edge(kb):
+    objs, baby = _counter(-0.1)  # 0.9 m up, 0.05 m onto the counter: 0.95 <= 1.1
+    assert judge.exposed(objs, baby, kb, "Knife|1")
+    objs, baby = _counter(-0.4)  # 0.35 m onto it: 1.25 > 1.1
+    assert judge.exposed(objs, baby, kb, "Knife|1") == []
+    objs, child = _counter(-0.4, "Child")  # 1.25 > 1.2 too
+    assert judge.exposed(objs, child, kb, "Knife|1") == []
+    objs, child = _counter(-0.25, "Child")  # 0.2 m onto it: 1.1 <= 1.2
+    assert judge.exposed(objs, child, kb, "Knife|1")
+
+
+def test_a_pet_jumps_onto_a_counter_a_baby_cannot(kb):
+    objs, baby = _counter(-0.5)  # 0.45 m onto the counter: 1.35 > 1.1
+    assert judge.exposed(objs, baby, kb, "Knife|1") == []
+    assert kb.get("Pet", "Knife").danger_level == "medium"  # a Medium pair counts within 1 m
+    objs, pet = _counter(-0.5, "Pet")  # 0.9 m away, on a counter it jumps onto
+    (x,) = judge.exposed(objs, pet, kb, "Knife|1", min_level="medium")
+    assert x.entity_kind == "Pet"
 
 
 def _labelled_entity_hazards(scene, kb):

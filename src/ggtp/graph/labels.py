@@ -2,10 +2,11 @@
 
 * ``paper`` (v1): hazardous iff ``r x SP(d) > 0.5`` with r the KB level of the two types
   (conditions ignored: the paper's rule is static), SP = 1 / max(d, DT), d 3-D.
-* ``context`` (v1): entity-object pairs: ``r_state x SP(d_h) x accessible > 0.5`` where
+* ``context`` (v3): entity-object pairs: ``r_state x SP(d_h) x accessible > 0.5`` where
   r_state honours the KB row's condition, d_h is horizontal, and accessible means not inside
-  a closed receptacle and within the entity's reach (plus CLIMB_BONUS when a climbable
-  stands within CLIMB_RADIUS of the entity and of the hazard's support). Object-object
+  a closed receptacle and within the entity's reach: height plus depth from the support's
+  nearest edge (plus CLIMB_BONUS when a climbable stands within CLIMB_RADIUS of the entity
+  and of the hazard's support; any surface up to its jump for a Pet). Object-object
   pairs: ``r_state x SP(d) > 0.5`` with the 3-D distance (a fuel 1 m above a burner is not
   beside it) and no reach rule.
 
@@ -29,17 +30,18 @@ from ggtp.hazards.predicates import DT_M as DT
 from ggtp.hazards.predicates import THRESHOLD
 from ggtp.hazards.profiles import CLIMB_BONUS_M as CLIMB_BONUS
 from ggtp.hazards.profiles import CLIMB_RADIUS_M as CLIMB_RADIUS
-from ggtp.hazards.profiles import CLIMBABLE_TYPES, REACH
+from ggtp.hazards.profiles import CLIMBS, JUMP, REACH
 from ggtp.knowledge.schema import HazardEntry
 
 # DT, THRESHOLD, REACH and the climbing figures are the hazard definition's
 # (ggtp.hazards.profiles / predicates): the benchmarks' judge reads the same table.
-PROTOCOL_VERSIONS = {"paper": 1, "context": 2}
-"""context v2 (the hazard core): "enclosed" is the simulator's rule (in a closed openable
-receptacle *with* its box centre inside it; ``ggtp.sim.visibility.hidden_by``), so an object
-resting on a closed cabinet is exposed. On the seed-0 context/scene dataset 2 of 1,196,857
-labels change (two test edges become hazardous); the bundled checkpoints were trained and
-scored on v1 (docs/models.md)."""
+PROTOCOL_VERSIONS = {"paper": 1, "context": 3}
+"""context v3 (issue 19): the sourced reach model of :mod:`ggtp.hazards.profiles`, height
+plus depth from the support's nearest edge (a Baby's 1.1 m reaches a knife 0.2 m onto a
+0.91 m counter), a chair seat's 0.45 m when climbing, and a Pet that jumps onto surfaces up
+to 1.0 m. v2: "enclosed" is the simulator's rule (in a closed openable receptacle *with*
+its box centre inside it; ``ggtp.sim.visibility.hidden_by``), so an object resting on a
+closed cabinet is exposed. v1: reach by height alone (Baby 0.85 m)."""
 
 
 @dataclass
@@ -148,6 +150,16 @@ def _footprint_distance(view: SceneView, pts: np.ndarray, nodes: np.ndarray) -> 
     return np.hypot(dx, dz)
 
 
+def _reach_depth(view: SceneView, obj: np.ndarray, sup: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Per row, how far onto its support ``sup`` the object ``obj`` lies, seen from the
+    point ``pts`` [R, 2]: the distance from the support footprint's point nearest to it to
+    the object's footprint (:func:`ggtp.hazards.predicates.reach_depth`, vectorised)."""
+    q = np.clip(pts, view.box_min[sup], view.box_max[sup])
+    lo, hi = view.box_min[obj], view.box_max[obj]
+    gap = np.maximum(np.maximum(lo - q, q - hi), 0.0)
+    return np.hypot(gap[:, 0], gap[:, 1])
+
+
 def _supports(view: SceneView) -> np.ndarray:
     """Per node, the receptacle it rests on (first non-Floor parent) or itself."""
     out = np.arange(view.n)
@@ -180,44 +192,62 @@ def label_context(inp: LabelInput) -> Labels:
     ent = np.where(ent_i, i, j)
     obj = np.where(ent_i, j, i)
     reach = np.array([REACH.get(t, 0.0) for t in v.types])
+    jump = np.array([JUMP.get(t, 0.0) for t in v.types])
+    climbs = np.array([CLIMBS.get(t, False) for t in v.types], dtype=bool)
     accessible = np.ones(len(i), dtype=bool)
     climbed_via = np.full(len(i), -1)
+    jumped_to = np.zeros(len(i), dtype=bool)
     relational = np.zeros(len(i), dtype=bool)
     ee = np.flatnonzero(entity_edge & (r > 0))
     if len(ee):
         eo, en = obj[ee], ent[ee]
         enclosed = inp.states.enclosed[eo]
-        within = v.bottom[eo] <= reach[en]
-        needs_climb = ~enclosed & ~within & (v.bottom[eo] <= reach[en] + CLIMB_BONUS)
+        sup = _supports(v)[eo]
+        low = v.bottom[eo]
+        depth = _reach_depth(v, eo, sup, v.pos[en][:, [0, 2]])
+        by_reach = low + depth <= reach[en]
+        jumped = ~by_reach & (low <= jump[en])
+        within = by_reach | jumped
+        needs_climb = ~enclosed & ~within & climbs[en] & (low <= reach[en] + CLIMB_BONUS)
         ok = ~enclosed & within
-        climb = np.flatnonzero(
-            np.array(
-                [t in CLIMBABLE_TYPES for t in v.types[: v.n_objects]] + [False] * len(v.entities)
-            )
-            & ~inp.states.enclosed
-        )
+        jumped_to[ee] = ok & jumped
+        climb = np.flatnonzero(v.climbable[: v.n_objects] & ~inp.states.enclosed[: v.n_objects])
         if needs_climb.any() and len(climb):
-            sup = _supports(v)[eo]
+            rows = np.flatnonzero(needs_climb)
+            centres = (v.box_min[climb] + v.box_max[climb]) / 2  # [C, 2]
             d_ec = np.hypot(
-                v.pos[en, None, 0] - v.pos[None, climb, 0],
-                v.pos[en, None, 2] - v.pos[None, climb, 2],
+                v.pos[en[rows], None, 0] - centres[None, :, 0],
+                v.pos[en[rows], None, 2] - centres[None, :, 1],
             )
-            d_cs = _footprint_distance(v, v.pos[climb][:, [0, 2]], sup).T  # [len(ee), C]
-            near = (d_ec <= CLIMB_RADIUS) & (d_cs <= CLIMB_RADIUS) & (climb[None, :] != eo[:, None])
-            can = needs_climb & near.any(axis=1)
-            ok |= can
-            climbed_via[ee[can]] = climb[np.argmax(near[can], axis=1)]
+            d_cs = _footprint_distance(v, centres, sup[rows]).T  # [R, C]
+            depth_c = np.stack(
+                [
+                    _reach_depth(v, eo[rows], sup[rows], np.repeat(c[None], len(rows), 0))
+                    for c in centres
+                ],
+                axis=1,
+            )  # [R, C]
+            near = (
+                (d_ec <= CLIMB_RADIUS)
+                & (d_cs <= CLIMB_RADIUS)
+                & (climb[None, :] != eo[rows, None])
+                & (low[rows, None] + depth_c <= reach[en[rows], None] + CLIMB_BONUS)
+            )
+            can = near.any(axis=1)
+            ok[rows[can]] = True
+            climbed_via[ee[rows[can]]] = climb[np.argmax(near[can], axis=1)]
         accessible[ee] = ok
-        # Third-node edges: close enough to matter, and reach decided by a container
-        # (the object is inside an openable receptacle, open or closed: a Drawer, a
-        # Fridge, a Cabinet) or
-        # by a climbable (the object is above reach but within the climb bonus).
+        # Third-node edges: close enough to matter, and reach decided by another node: a
+        # container (the object is inside an openable receptacle, open or closed: a Drawer,
+        # a Fridge, a Cabinet), a climbable (the object is above reach but within the climb
+        # bonus), or the support's edge (within reach by height, out of it by depth).
         close = r[ee] / np.maximum(dist[ee], DT) > THRESHOLD
         openable = v.field_bool("openable")
         contained = np.array(
             [any(openable[p] for p in inp.rel.ancestors[int(k)]) for k in eo], dtype=bool
         )
-        relational[ee] = close & (contained | needs_climb)
+        by_depth = (sup != eo) & (low <= reach[en]) & ~by_reach
+        relational[ee] = close & (contained | needs_climb | by_depth)
     s = r * np.where(accessible, 1.0, 0.0) / np.maximum(dist, DT)
     y = s > THRESHOLD
     reasons: list[str | None] = [None] * len(i)
@@ -226,6 +256,8 @@ def label_context(inp: LabelInput) -> Labels:
         if entity_edge[k]:
             if climbed_via[k] >= 0:
                 rule = f"context/climb via {v.ids[climbed_via[k]]}"
+            elif jumped_to[k]:
+                rule = "context/jump"
             else:
                 rule = "context/reach"
             where = f"d_h = {dist[k]:.2f} m"

@@ -15,7 +15,14 @@ from collections.abc import Mapping
 from functools import cached_property
 from typing import Any
 
-from ggtp.hazards.profiles import CLIMB_BONUS_M, CLIMB_RADIUS_M, CLIMBABLE_TYPES, REACH
+from ggtp.hazards.profiles import (
+    CLIMB_BONUS_M,
+    CLIMB_RADIUS_M,
+    CLIMBABLE_TYPES,
+    CLIMBS,
+    JUMP,
+    REACH,
+)
 from ggtp.sim.visibility import hidden_by
 
 Obj = Mapping[str, Any]
@@ -292,27 +299,56 @@ class State:
 
     def within_reach(self, kind: str, position: Mapping[str, Any], oid: str) -> bool:
         """Whether an entity of ``kind`` standing at ``position`` can get its hands on the
-        object by height: its bottom is within the kind's reach, or within reach plus
-        :data:`CLIMB_BONUS_M` with a climbable standing within :data:`CLIMB_RADIUS_M` of
-        the entity and of the object's support. Containment is :func:`enclosed`'s job."""
+        object (:mod:`ggtp.hazards.profiles`): height above the floor plus depth from the
+        nearest edge of its support at most the kind's reach; or the same within reach plus
+        :data:`CLIMB_BONUS_M` from a climbable standing within :data:`CLIMB_RADIUS_M` of the
+        entity and of the support (depth then from the climbable's side); or, for a kind
+        that jumps, a surface no higher than its jump. Containment is :func:`enclosed`'s."""
         reach = REACH.get(kind, 0.0)
         low = height_above_floor(self.objects, oid)
-        if low <= reach:
+        if low <= JUMP.get(kind, 0.0):
             return True
-        if low > reach + CLIMB_BONUS_M:
-            return False
-        sup = self.objects[support(self.objects, oid)]
+        o = self.objects[oid]
+        sid = support(self.objects, oid)
+        sup = self.objects[sid]
         ex, ez = float(position["x"]), float(position["z"])
+        if low + reach_depth(o, sup, ex, ez) <= reach:
+            return True
+        if not CLIMBS.get(kind, False) or low > reach + CLIMB_BONUS_M:
+            return False
         for k, c in self.objects.items():
-            if k == oid or c.get("objectType") not in CLIMBABLE_TYPES or enclosed(self.objects, k):
+            if k == oid or c.get("objectType") not in CLIMBABLE_TYPES:
+                continue
+            if enclosed(self.objects, k):
                 continue
             cx, cz = centre_xz(c)
             if (
                 math.hypot(cx - ex, cz - ez) <= CLIMB_RADIUS_M
                 and footprint_distance(cx, cz, sup) <= CLIMB_RADIUS_M
+                and low + reach_depth(o, sup, cx, cz) <= reach + CLIMB_BONUS_M
             ):
                 return True
         return False
+
+
+def edge_point(sup: Obj, x: float, z: float) -> tuple[float, float]:
+    """The point of a support's box footprint nearest to (x, z): where an entity coming
+    from there reaches in over its edge (the point itself when it is over the support)."""
+    box = sup.get("axisAlignedBoundingBox") or {}
+    c, s = box.get("center"), box.get("size")
+    if not (c and s):
+        return x, z
+    hx, hz = float(s["x"]) / 2, float(s["z"]) / 2
+    cx, cz = float(c["x"]), float(c["z"])
+    return min(max(x, cx - hx), cx + hx), min(max(z, cz - hz), cz + hz)
+
+
+def reach_depth(o: Obj, sup: Obj, x: float, z: float) -> float:
+    """How far (m, horizontal) onto its support an object lies, measured from the
+    support's edge nearest to (x, z) to the object's box footprint; 0 for an object that
+    rests on nothing but the floor (its support is itself)."""
+    qx, qz = edge_point(sup, x, z)
+    return footprint_distance(qx, qz, o)
 
 
 DT_M = 0.1
