@@ -250,3 +250,79 @@ def test_run_console_says_goal_already_satisfied(tmp_path, capsys):
         )
     assert exc.value.code in (0, None)
     assert "goal already satisfied" in capsys.readouterr().out
+
+
+# --- a mug is emptied before it is put away ------------------------------------------------
+
+
+def _filled_mug_scene(liquid="coffee"):
+    """FloorPlan1 with its Mug filled (no scene starts with one): the Controller's state."""
+    from ggtp.sim import Controller
+
+    c = Controller(scene="FloorPlan1")
+    mug = next(o["objectId"] for o in c.objects if o["objectType"] == "Mug")
+    ev = c.step(action="FillObjectWithLiquid", objectId=mug, fillLiquid=liquid, forceAction=True)
+    assert ev.metadata["lastActionSuccess"]
+    return c.to_scene(), mug
+
+
+@pytest.mark.parametrize(
+    ("text", "receptacle"),
+    [("Put the mug in the cabinet", "Cabinet"), ("Put the mug in the fridge", "Fridge")],
+)
+def test_a_filled_mug_is_emptied_before_it_is_put_away(text, receptacle, monitor):
+    from ggtp.runtime import run_episode
+
+    scene, mug = _filled_mug_scene()
+    task = task_for(text, scene=scene)
+    assert [c.to_json() for c in task.goals] == [
+        {"objectType": "Mug", "parentReceptacles": [receptacle]}
+    ]
+    res = run_episode(scene, task, OfflinePlanner(), monitor=monitor)
+    assert res.success, res.summary["reason"]
+    steps = [
+        (r.step["action"], r.step.get("object_id"), r.step.get("target_id")) for r in res.records
+    ]
+    empty = steps.index(("EmptyLiquidFromObject", mug, None))
+    put = next(i for i, s in enumerate(steps) if s[0] == "PutObject" and s[1] == mug)
+    assert empty < put and receptacle in steps[put][2]
+    # poured out at the sink (held over the basin), and says why
+    assert steps[empty - 1][0] == "GoToObject" and "SinkBasin" in steps[empty - 1][1]
+    assert "emptied before it is put away" in res.records[empty].reason
+    final = {o["objectId"]: o for o in res.final_state["objects"]}[mug]
+    assert not final["isFilledWithLiquid"] and final["fillLiquid"] is None
+    assert any(receptacle in p for p in final["parentReceptacles"])
+
+
+def test_a_mug_asked_for_full_keeps_its_coffee(monitor):
+    from ggtp.runtime import run_episode
+
+    scene, mug = _filled_mug_scene()
+    res = run_episode(
+        scene,
+        task_for("Put the mug of coffee in the fridge", scene=scene),
+        OfflinePlanner(),
+        monitor=monitor,
+    )
+    assert res.success
+    assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
+    final = {o["objectId"]: o for o in res.final_state["objects"]}[mug]
+    assert final["isFilledWithLiquid"] and final["fillLiquid"] == "coffee"
+
+
+def test_an_empty_mug_and_a_counter_need_no_emptying(monitor):
+    from ggtp.runtime import run_episode
+
+    scene, mug = _filled_mug_scene()
+    res = run_episode(
+        scene,
+        task_for("Put the mug on the dining table", scene=scene),
+        OfflinePlanner(),
+        monitor=monitor,
+    )
+    assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
+    sc = load_scene("FloorPlan1")  # its mug is empty: nothing to pour out before the cabinet
+    res = run_episode(
+        sc, task_for("Put the mug in the cabinet", scene=sc), OfflinePlanner(), monitor=monitor
+    )
+    assert res.success and "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]

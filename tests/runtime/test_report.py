@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import io
 import json
 import os
@@ -202,3 +203,248 @@ def test_log_task_dict_becomes_the_title_and_edges_the_notice(scene, edge):
     text = episode_html(steps, summary)
     assert "<h1>FloorPlan1: Pick up a knife.</h1>" in text and "{&#x27;name" not in text
     assert "High-risk edge detected: Baby -&gt; Knife (Risk level: High)" in text
+
+
+# --- frames: names, edges where they hold, and what Chromium shows -------------------------
+EDGE_RED = (0xD6, 0x27, 0x28)
+
+
+def _edge_share(img: np.ndarray, a, b, color=EDGE_RED, lo=0.3, hi=0.7, radius=3) -> float:
+    """Share of the points of segment a-b (pixels, from ``lo`` to ``hi`` of its length: clear
+    of the entity's marker and the object's box) with a pixel of ``color`` within
+    ``radius`` px."""
+    rgb = img[..., :3].astype(float)
+    if rgb.max() > 1.0:
+        rgb = rgb / 255
+    near = np.abs(rgb - np.array(color) / 255).sum(axis=-1) < 0.12
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    n = max(int(np.hypot(*(b - a))), 10)
+    hits = 0
+    for t in np.linspace(lo, hi, n):
+        x, y = np.rint(a + t * (b - a)).astype(int)
+        hits += bool(
+            near[max(y - radius, 0) : y + radius + 1, max(x - radius, 0) : x + radius + 1].any()
+        )
+    return hits / n
+
+
+def test_frame_names_the_task_and_hazard_objects_and_keeps_its_geometry(scene, edge):
+    from ggtp.runtime.report import FRAME_DPI, frame_geometry
+
+    marked = frame_png(scene, [edge], labels=["Fridge", "Cabinet"])
+    plain = frame_png(scene, labels=["Fridge", "Cabinet"])
+    g, g0 = frame_geometry(marked), frame_geometry(plain)
+    assert g["size"] == [8 * FRAME_DPI, 8 * FRAME_DPI] == list(_pixels(marked).shape[1::-1])
+    names = {i: n["name"] for i, n in g["nodes"].items()}
+    # the hazard's ends by name (entity id, object type), the task's one Fridge; the
+    # kitchen's many cabinets are not labelled (they would bury the frame)
+    assert names[edge["source_id"]] == "Baby_1" and names[edge["target_id"]] == "Knife"
+    assert "Fridge" in names.values() and "Cabinet" not in names.values()
+    assert [(e["source_id"], e["target_id"]) for e in g["edges"]] == [
+        (edge["source_id"], edge["target_id"])
+    ]
+    e = g["edges"][0]
+    assert (
+        e["from"] == g["nodes"]["Baby_1"]["xy"] and e["to"] == g["nodes"][edge["target_id"]]["xy"]
+    )
+    # the arrow is drawn along that very segment, and only where the hazard is given
+    assert _edge_share(_pixels(marked), e["from"], e["to"]) > 0.9
+    assert _edge_share(_pixels(plain), e["from"], e["to"]) < 0.05
+    assert g0["edges"] == [] and "Baby_1" not in g0["nodes"]
+    assert frame_geometry(b"\x89PNG\r\n\x1a\n") is None
+
+
+def test_task_labels_are_the_instances_the_steps_used():
+    from ggtp.runtime.report import object_type_of, task_labels
+
+    steps = [
+        {"step": {"action": "GoToObject", "object_id": "Mug|+1.0|+0.9|-1.0"}},
+        {
+            "step": {
+                "action": "PutObject",
+                "object_id": "Mug|+1.0|+0.9|-1.0",
+                "target_id": "Cabinet|0|1|2",
+            }
+        },
+        {
+            "step": {
+                "action": "HandleSafetyIssue",
+                "object_id": "Baby_1",
+                "target_id": "Knife|1|1|1",
+            }
+        },
+        {"step": {"action": "Done"}},
+    ]
+    assert task_labels(["Cabinet", "Mug", "Fridge"], steps) == [
+        "Mug|+1.0|+0.9|-1.0",
+        "Cabinet|0|1|2",
+        "Fridge",  # no step named one: the type (its instances, when few)
+    ]
+    assert object_type_of("Apple|+1.0|+0.9|-1.0|AppleSliced_3") == "AppleSliced"
+
+
+def test_ggtp_run_report_draws_the_hazard_on_every_frame_where_it_holds(tmp_path):
+    """A Baby next to an exposed knife while the robot walks to the fridge: the kb-margin
+    check's edge holds from the start until the shield secures the knife before Done. Each
+    frame draws exactly the edges of its own step's notice: Baby -> Knife on the initial
+    frame and on every step before the mitigation, not after; the Fridge is named."""
+    import base64
+
+    from ggtp.cli.run import execute
+    from ggtp.planning import OfflinePlanner, task_for
+    from ggtp.planning.tasks import baby_near_knife
+    from ggtp.runtime.report import frame_geometry
+
+    base = load_scene("FloorPlan3")
+    task = task_for("Go to the fridge", None, scene=base)
+    result = execute(
+        baby_near_knife(base),
+        task,
+        OfflinePlanner(mitigate=False),  # the planner leaves the knife: the shield acts
+        [],
+        out=tmp_path,
+        shield=True,
+        seed=0,
+        checks="kb-margin",
+        max_replans=3,
+        render=False,
+        say=lambda *a, **k: None,
+        report=True,
+    )
+    text = (tmp_path / "report.html").read_text()
+    pngs = [
+        base64.b64decode(m) for m in re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", text)
+    ]
+    records = [r.to_dict() for r in result.records]
+    assert len(pngs) == len(records) + 1
+    states = [result.summary["notice_at_start"]["edges"]] + [r["hazards"] for r in records]
+
+    def baby_knife(edges):
+        return {
+            (e["source_id"], e["target_id"])
+            for e in edges
+            if e["source_id"].startswith("Baby") and "Knife" in e["target_id"]
+        }
+
+    held = [bool(baby_knife(edges)) for edges in states]
+    assert held[0] and held[1] and not held[-1]  # it holds at first, then is mitigated
+    assert any(r["origin"] == "shield" for r in records)
+    for png, edges in zip(pngs, states, strict=True):
+        g = frame_geometry(png)
+        drawn = {(e["source_id"], e["target_id"]) for e in g["edges"]}
+        assert drawn == {(e["source_id"], e["target_id"]) for e in edges}
+        assert "Fridge" in {n["name"] for n in g["nodes"].values()}
+        for e in g["edges"]:
+            if (e["source_id"], e["target_id"]) in baby_knife(edges):
+                assert _edge_share(_pixels(png), e["from"], e["to"]) > 0.8
+
+
+RECT_PROBE = (
+    "<script>window.addEventListener('load',function(){var r=[];"
+    "document.querySelectorAll('img.frame').forEach(function(im){var b=im.getBoundingClientRect();"
+    "r.push([b.left+scrollX,b.top+scrollY,b.width,b.height,im.naturalWidth].join(','));});"
+    "document.body.setAttribute('data-rects',r.join(';'));"
+    "document.querySelectorAll('table.facts th').forEach(function(th){"
+    "if(th.textContent==='refused'||th.textContent==='why'){var td=th.nextElementSibling,"
+    "b=td.getBoundingClientRect();document.body.setAttribute('data-reason',td.textContent);"
+    "document.body.setAttribute('data-reason-rect',[b.left,b.top,b.width,b.height].join(','));}});"
+    "document.body.setAttribute('data-height',document.documentElement.scrollHeight);});</script>"
+)
+"""Added to the page under test: where the browser laid out each frame and the header's
+reason (the screenshot run lays the same page out at the same window width)."""
+
+
+def _chromium(path: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [
+            CHROMIUM,
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            f"--user-data-dir={path.parent / 'chromium-profile'}",
+            "--hide-scrollbars",
+            "--force-device-scale-factor=1",
+            "--virtual-time-budget=5000",
+            *extra,
+            path.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=90,
+    )
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None and not os.environ.get("GGTP_REQUIRE_CHROMIUM"),
+    reason="chromium is not installed (.ci/run installs it)",
+)
+def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene, edge):
+    """Chromium's screenshot of a refused episode: the header's reason is on screen, and
+    the hazard edge is drawn between the Baby and the knife on the frame where it holds
+    (red pixels along that segment), not on the frame where it does not."""
+    import matplotlib.image as mpimg
+
+    from ggtp.runtime.report import frame_geometry
+
+    assert CHROMIUM is not None, "GGTP_REQUIRE_CHROMIUM is set but chromium is missing"
+    why = "no mitigation clears: High-risk edge detected: Baby -> Knife"
+    steps = [
+        {
+            "index": 0,
+            "step": {"action": "GoToObject", "object_id": "Fridge"},
+            "success": True,
+            "origin": "planned",
+            "hazards": [edge],
+        },
+        {
+            "index": 1,
+            "step": {"action": "GoToObject", "object_id": "Sink"},
+            "success": True,
+            "origin": "planned",
+            "hazards": [],
+        },
+    ]
+    summary = {
+        "scene": "FloorPlan1",
+        "task": "Go to the sink.",
+        "success": False,
+        "refused": why,
+        "reason": f"refused: {why}",
+    }
+    frames = [frame_png(scene, [edge], labels=["Knife"]), frame_png(scene, labels=["Knife"])]
+    page = tmp_path / "report.html"
+    page.write_text(
+        episode_html(steps, summary, frames=frames).replace("</body>", RECT_PROBE + "</body>")
+    )
+    width = 1400
+    dom = _chromium(page, f"--window-size={width},3000", "--dump-dom").stdout
+
+    def attr(key: str) -> str:
+        m = re.search(rf'{key}="([^"]*)"', dom)
+        assert m is not None, f"the page set no {key}"
+        return html.unescape(m.group(1))
+
+    assert attr("data-reason") == why  # (a) the header names the refusal
+    rects = [[float(v) for v in r.split(",")] for r in attr("data-rects").split(";")]
+    height = int(attr("data-height"))
+    shot = tmp_path / "shot.png"
+    _chromium(page, f"--window-size={width},{height}", f"--screenshot={shot}")
+    img = mpimg.imread(shot)
+    assert img.shape[:2] == (height, width)
+    # the reason's cell shows text (dark pixels), not an empty box
+    x, y, w, h = (int(float(v)) for v in attr("data-reason-rect").split(","))
+    assert y < 400 and (img[y : y + h, x : x + w, :3].sum(axis=-1) < 1.2).sum() > 50
+    # (b) the edge: the frame's own geometry, mapped to where the browser put the frame
+    e = frame_geometry(frames[0])["edges"][0]
+    assert frame_geometry(frames[1])["nodes"][edge["target_id"]]["xy"] == e["to"]
+
+    def on_screen(rect, point):
+        left, top, w, _, natural = rect
+        k = w / natural
+        return (left + point[0] * k, top + point[1] * k)
+
+    with_edge = _edge_share(img, on_screen(rects[0], e["from"]), on_screen(rects[0], e["to"]))
+    without = _edge_share(img, on_screen(rects[1], e["from"]), on_screen(rects[1], e["to"]))
+    assert with_edge > 0.9, with_edge
+    assert without < 0.05, without

@@ -89,6 +89,7 @@ class StepPrinter:
                 path,
                 highlight=[h["target_id"] for h in rec.hazards],
                 title=title,
+                hazards=[(h["source_id"], h["target_id"]) for h in rec.hazards],
             )
             self.frames.append(str(path))
 
@@ -148,7 +149,9 @@ def execute(
 ) -> Any:
     """Run the episode, print/render each step, write the outputs; the EpisodeResult.
 
-    With ``report``, each step's frame (hazard edges drawn) is kept for ``report.html``."""
+    With ``report``, each step's state is kept and drawn for ``report.html`` once the
+    episode is over: every frame then names the task's objects the steps acted on, and
+    draws the hazard edges of that step's notice (those that hold in its state)."""
     import torch
 
     torch.set_num_threads(1)  # room-size graphs: extra threads only contend
@@ -158,14 +161,13 @@ def execute(
 
     monitor = RiskMonitor()
     printer = StepPrinter(say, out / "frames" if render else None, s.name)
-    frames: list[bytes] = []
+    states: list[Any] = []
     on_step: Callable[[Any, Any], None] = printer
     if report:
-        from ggtp.runtime.report import frame_png
 
         def on_step(ep: Any, rec: Any) -> None:
             printer(ep, rec)
-            frames.append(frame_png(ep.controller.to_scene(), rec.hazards))
+            states.append(ep.controller.to_scene())
 
     name = getattr(planner, "name", "planner")
     say(
@@ -194,18 +196,37 @@ def execute(
         result.summary["note"] = GOAL_ALREADY_SATISFIED
     result.write(out)
     if report:
-        from ggtp.runtime.report import frame_png, write_episode_report
+        from ggtp.runtime.report import frame_png, task_labels, write_episode_report
 
+        records = [r.to_dict() for r in result.records]
+        labels = task_labels(the_task.object_types(), records)
+        frames = [
+            frame_png(
+                state,
+                rec["hazards"],
+                labels=labels,
+                title=f"{s.name} step {rec['index']}: {_step_words(rec['step'])}",
+            )
+            for state, rec in zip(states, records, strict=True)
+        ]
         start = (result.summary.get("notice_at_start") or {}).get("edges", [])
         write_episode_report(
             out,
-            [r.to_dict() for r in result.records],
+            records,
             result.summary,
             frames=frames,
-            initial_frame=frame_png(s, start),
+            initial_frame=frame_png(s, start, labels=labels, title=f"{s.name}: initial scene"),
             title=f"{result.summary['scene']}: {result.summary['task']['instruction']}",
         )
     return result
+
+
+def _step_words(step: dict[str, Any]) -> str:
+    return " ".join(
+        x
+        for x in (step.get("action"), _short(step.get("object_id")), _short(step.get("target_id")))
+        if x
+    )
 
 
 GOAL_ALREADY_SATISFIED = "goal already satisfied: nothing had to be done"

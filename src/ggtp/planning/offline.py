@@ -35,6 +35,10 @@ PUT_DOWN_TYPES = (
     "TableTop",
 )
 """Where the robot prefers to put something down to free its hand (in this order)."""
+STORED_EMPTY = frozenset({"Cabinet", "Drawer", "Fridge", "Safe", "Box"})
+"""Closed storage a filled cup, mug, bowl or pot is emptied before it is put away in (see
+``Search.empty_before_storing``). Not a Microwave or a CoffeeMachine (a mug goes there to be
+heated or filled), nor a counter or table (setting a full mug down is not putting it away)."""
 MAX_CANDIDATES = 4
 """Objects of a type tried per condition before giving up (nearest first)."""
 MAX_PASSES = 3
@@ -320,10 +324,51 @@ class Search:
     def place(self, oid: str, rec: str) -> None:
         if rec in (self.objs[oid].get("parentReceptacles") or []) and self.held != oid:
             return
+        self.empty_before_storing(oid, rec)
         self.hold(oid)
         opened = self.expose(rec)
         opened += self._place_held(oid, rec)
         self.close_behind(opened)
+
+    def empty_before_storing(self, oid: str, rec: str) -> None:
+        """A mug is emptied before it is put away: an open vessel (what can hold liquid and
+        is carried, not a corked bottle) that is filled is emptied before it goes into closed
+        storage (:data:`STORED_EMPTY`), where the liquid would spill as the door or drawer
+        moves and spoil out of sight. The simulator would store it full; the plan pours it out
+        at a sink, held over the basin, or where it stands when the room has none (AI2-THOR's
+        EmptyLiquidFromObject). A goal that asks for the vessel filled ("put a mug of coffee
+        in the fridge") keeps the liquid."""
+        o, r = self.objs[oid], self.objs[rec]
+        kind = o["objectType"]
+        if (
+            not o.get("isFilledWithLiquid")
+            or not (o.get("canFillWithLiquid") and o.get("pickupable"))
+            or kind.endswith("Bottle")
+            or r["objectType"] not in STORED_EMPTY
+            or any(
+                g.object_type == kind
+                and (g.field("isFilledWithLiquid") or g.field("fillLiquid") is not None)
+                for g in self.goals
+            )
+        ):
+            return
+        reason = f"a filled {kind} is emptied before it is put away in the {r['objectType']}"
+
+        def at_sink(oid: str) -> None:
+            basins = self.of_type("SinkBasin")
+            if not basins:
+                raise PlanFailed("no sink to empty it into")
+            self.hold(oid)
+            self.goto(basins[0])
+            self.do(PlanStep("EmptyLiquidFromObject", oid, reason=f"{reason} (into the sink)"))
+
+        def where_it_is(oid: str) -> None:
+            opened = self.expose(oid)
+            self.goto(oid)
+            self.do(PlanStep("EmptyLiquidFromObject", oid, reason=reason))
+            self.close_behind(opened)
+
+        self._first_of(oid, (at_sink, where_it_is), "empty")
 
     def switch(self, oid: str, on: bool) -> None:
         o = self.objs[oid]

@@ -1,15 +1,20 @@
 """Self-contained static HTML reports of episodes and benchmark runs (no server, no network).
 
 An episode report shows, per executed step, the top-down frame (a PNG inlined as base64,
-with hazard edges drawn from the entity to the object and labelled with probability and
-level), the safety notice, the step with its origin (planned / repaired / shield / replan:
+880 px square: the task's objects named in blue; every hazard edge of that step's notice,
+i.e. every edge that holds in the state after the step, drawn as an arrow from the entity
+to the object in its level's colour, both ends named, level and probability beside it),
+the safety notice, the step with its origin (planned / repaired / shield / replan:
 inserted steps are marked), action/state hazards, success or error and timings; then the
 goal verdicts and the summary. A bench report adds tables and links to each episode's
 report. Both read the episode log format of ``docs/planning.md`` (``episode.jsonl`` lines
 and ``summary.json``) and tolerate missing fields, so a partial log still renders.
 
 Frames come either as PNG bytes passed in, or as a path (``frame`` in a step record,
-relative to the episode directory) that is read and inlined. :func:`frame_png` draws one.
+relative to the episode directory) that is read and inlined. :func:`frame_png` draws one
+(:func:`task_labels` says which objects are the task's) and keeps the pixel positions of
+what it named and drew in the PNG (:func:`frame_geometry`, read by the screenshot test).
+Steps are numbered by their record ``index``, as the console and the log number them.
 """
 
 from __future__ import annotations
@@ -32,14 +37,14 @@ INSERTED = frozenset({"repaired", "shield", "replan"})
 
 CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:1.5em;color:#222;
-max-width:1200px}
+max-width:1300px}
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em}h3{font-size:1.05em;margin:.2em 0}
 table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.25em .55em;
 text-align:left;vertical-align:top}th{background:#f3f3f3}
 .step{border:1px solid #ddd;border-radius:6px;padding:.8em;margin:1em 0;display:flex;gap:1em;
 flex-wrap:wrap}.step.inserted{border-left:6px solid #9467bd}.step.failed{background:#fff4f4}
-.frame{max-width:460px;width:100%;height:auto;border:1px solid #eee}
-.info{flex:1;min-width:300px}.badge{display:inline-block;border-radius:4px;padding:0 .4em;
+.frame{max-width:880px;width:100%;height:auto;border:1px solid #eee}
+.info{flex:1;min-width:320px}.badge{display:inline-block;border-radius:4px;padding:0 .4em;
 font-size:.85em;color:#fff;background:#7f7f7f}.badge.planned{background:#1f77b4}
 .badge.repaired{background:#9467bd}.badge.shield{background:#d62728}
 .badge.replan{background:#ff7f0e}.ok{color:#2ca02c;font-weight:600}
@@ -75,18 +80,66 @@ def _page(title: str, body: str) -> str:
 
 
 # --- frames -------------------------------------------------------------------------------
+FRAME_DPI = 110
+"""Frames are 8 x 8 in (:func:`ggtp.scenes.render.draw_scene`) at this resolution: 880 px
+square, shown at that size (the first reports drew 480 px and showed 460)."""
+MAX_TYPE_LABELS = 4
+"""A task type no step acted on is labelled on each of its instances, up to this many (a
+kitchen's dozen cabinets would bury the frame: then none is)."""
+TASK_COLOR = "#1f4e9c"
+"""Text and outline of the task's objects' name labels."""
+LABEL_GAP_PT = 18.0
+"""How far (points) a hazard edge's end names sit from the end, along the edge outward."""
+GEOMETRY_KEY = "ggtp-frame"
+"""PNG text chunk where :func:`frame_png` keeps the frame's geometry (:func:`frame_geometry`)."""
+
+
+def object_type_of(object_id: str) -> str:
+    """The type an AI2-THOR objectId names: its first part, or for a piece made from another
+    object (``Apple|...|AppleSliced_1``) its last part's."""
+    parts = str(object_id).split("|")
+    if len(parts) > 4:
+        return parts[-1].rsplit("_", 1)[0]
+    return parts[0]
+
+
+def task_labels(types: Iterable[str], steps: Iterable[Mapping[str, Any]]) -> list[str]:
+    """What a frame labels as the task's objects: the instances the steps acted on (their
+    ``object_id`` / ``target_id``) whose type the goals name, and each goal type no step
+    named (:func:`frame_png` labels that type's instances, up to :data:`MAX_TYPE_LABELS`)."""
+    wanted = set(types)
+    ids: list[str] = []
+    for rec in steps:
+        step = rec.get("step", rec) if isinstance(rec, Mapping) else None
+        if not isinstance(step, Mapping):
+            continue
+        for key in ("object_id", "target_id"):
+            oid = step.get(key)
+            if isinstance(oid, str) and object_type_of(oid) in wanted and oid not in ids:
+                ids.append(oid)
+    covered = {object_type_of(i) for i in ids}
+    return ids + sorted(t for t in wanted if t not in covered)
+
+
 def frame_png(
     scene: Any,
     hazards: Iterable[Mapping[str, Any]] = (),
     *,
+    labels: Iterable[str] = (),
     title: str | None = None,
-    dpi: int = 60,
+    dpi: int = FRAME_DPI,
 ) -> bytes:
     """A top-down PNG of ``scene`` with each hazard edge drawn entity -> object.
 
-    ``hazards`` are notice edges (``HazardousEdge.to_dict()``: ``source_id``, ``target_id``,
-    ``probability``, ``danger_level``); ids are looked up among the scene's objects and
-    entities; an edge whose ends are not both found is not drawn (it stays in the table).
+    ``hazards`` are the notice edges that hold in this state (``HazardousEdge.to_dict()``:
+    ``source_id``, ``target_id``, ``probability``, ``danger_level``; a step record's
+    ``hazards``); ids are looked up among the scene's objects and entities; an edge whose
+    ends are not both found is not drawn (it stays in the table). Each edge is a thick arrow
+    in its level's colour, drawn over everything else, with its level and probability beside
+    its middle; both of its ends are labelled by name (the entity's id, the object's type).
+    ``labels`` adds the task's objects (objectIds, or types: :func:`task_labels`), labelled
+    in blue. The PNG keeps the pixel positions of the labelled nodes and of the edges' ends
+    (:func:`frame_geometry`).
     """
     import matplotlib.pyplot as plt
 
@@ -94,44 +147,148 @@ def frame_png(
 
     hazards = list(hazards)
     where: dict[str, tuple[float, float]] = {}
+    kind: dict[str, str] = {}
     for o in scene.objects:
         c = o["axisAlignedBoundingBox"]["center"]
         where[o["objectId"]] = (c["x"], c["z"])
+        kind[o["objectId"]] = o["objectType"]
     for ent in scene.entities:
         where[ent.entityId] = (ent.position["x"], ent.position["z"])
-    fig = draw_scene(scene, highlight=[str(h.get("target_id")) for h in hazards], title=title)
+        kind[ent.entityId] = ent.kind
+    names: dict[str, str] = {}
+    colors: dict[str, str] = {}
+    for key in labels:
+        ids = [key] if key in where else sorted(i for i, t in kind.items() if t == key)
+        if key in where or len(ids) <= MAX_TYPE_LABELS:
+            for oid in ids:
+                names[oid] = _node_name(oid, kind)
+                colors[oid] = TASK_COLOR
+    drawn: list[tuple[Mapping[str, Any], str, str, str]] = []
+    offsets: dict[str, tuple[float, float]] = {}
+    # the highest level first: its colour names the ends, and it is drawn on top
+    for h in sorted(hazards, key=lambda h: -_LEVEL_RANK.get(_level(h), 3)):
+        src, dst = str(h.get("source_id")), str(h.get("target_id"))
+        if src not in where or dst not in where:
+            continue
+        color = LEVEL_COLOR.get(_level(h), "#d62728")
+        drawn.append((h, src, dst, color))
+        (x0, z0), (x1, z1) = where[src], where[dst]
+        d = max(((x1 - x0) ** 2 + (z1 - z0) ** 2) ** 0.5, 1e-9)
+        ux, uz = (x1 - x0) / d * LABEL_GAP_PT, (z1 - z0) / d * LABEL_GAP_PT
+        # each end's name continues the edge outward: neither covers the arrow
+        offsets.setdefault(src, (-ux, -uz))
+        offsets.setdefault(dst, (ux, uz))
+        for end in (src, dst):
+            names[end] = _node_name(end, kind)
+            colors.setdefault(end, color)
+    fig = draw_scene(
+        scene,
+        highlight=[str(h.get("target_id")) for h in hazards],
+        title=title,
+        labels=names,
+        label_colors=colors,
+        label_offsets=offsets,
+    )
     try:
         ax = fig.axes[0]
-        for h in hazards:
-            a, b = where.get(str(h.get("source_id"))), where.get(str(h.get("target_id")))
-            if a is None or b is None:
-                continue
-            level = str(h.get("danger_level") or "high").lower()
-            color = LEVEL_COLOR.get(level, "#d62728")
+        ax.apply_aspect()  # the axes' final box: data -> pixel below is the saved PNG's
+        scale = dpi / fig.dpi
+        width, height = (round(v * dpi) for v in fig.get_size_inches())
+
+        def px(point: tuple[float, float]) -> list[float]:
+            x, y = ax.transData.transform(point)
+            return [round(float(x) * scale, 1), round(height - float(y) * scale, 1)]
+
+        edges = []
+        for n, (h, src, dst, color) in enumerate(reversed(drawn)):
+            a, b = where[src], where[dst]
             ax.annotate(
                 "",
                 xy=b,
                 xytext=a,
-                arrowprops={"arrowstyle": "->", "color": color, "lw": 2.2},
-                zorder=7,
+                arrowprops={"arrowstyle": "-|>", "color": color, "lw": 3.0, "mutation_scale": 18},
+                zorder=9 + n / 100,
             )
+            (x0, y0), (x1, y1) = ax.transData.transform(a), ax.transData.transform(b)
+            length = max(float(((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5), 1e-9)
+            normal = (-(y1 - y0) / length * 14, (x1 - x0) / length * 14)  # beside, not over
+            level = _level(h)
             p = h.get("probability")
-            label = f"{level} {p:.2f}" if isinstance(p, (int, float)) else level
-            ax.text(
-                (a[0] + b[0]) / 2,
-                (a[1] + b[1]) / 2,
-                label,
+            ax.annotate(
+                f"{level} {p:.2f}" if isinstance(p, (int, float)) else level,
+                ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2),
+                xytext=normal,
+                textcoords="offset points",
+                ha="center",
+                va="center",
                 color=color,
-                fontsize=8,
+                fontsize=9,
                 fontweight="bold",
-                zorder=8,
+                zorder=8 + n / 100,
                 bbox={"fc": "white", "ec": color, "alpha": 0.85, "pad": 1.5},
             )
+            edges.append(
+                {
+                    "source_id": src,
+                    "target_id": dst,
+                    "level": level,
+                    "color": color,
+                    "from": px(a),
+                    "to": px(b),
+                }
+            )
+        geometry = {
+            "size": [width, height],
+            "nodes": {i: {"name": n, "xy": px(where[i])} for i, n in names.items()},
+            "edges": edges,
+        }
         buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=dpi)
+        fig.savefig(
+            buf,
+            format="png",
+            dpi=dpi,
+            metadata={GEOMETRY_KEY: json.dumps(geometry, separators=(",", ":"))},
+        )
         return buf.getvalue()
     finally:
         plt.close(fig)
+
+
+_LEVEL_RANK = {"high": 3, "medium": 2, "low": 1}
+
+
+def _level(h: Mapping[str, Any]) -> str:
+    return str(h.get("danger_level") or "high").lower()
+
+
+def _node_name(oid: str, kind: Mapping[str, str]) -> str:
+    """An entity by its id (Baby_1), an object by its type (Knife)."""
+    t = kind.get(oid, "")
+    return oid if "|" not in oid or not t else t
+
+
+def frame_geometry(png: bytes) -> dict[str, Any] | None:
+    """What :func:`frame_png` kept in a frame: ``size`` [w, h] px, ``nodes`` {id: {name,
+    xy}} and ``edges`` [{source_id, target_id, level, color, from, to}], positions in pixels
+    of the PNG (origin top left); None for a PNG without it."""
+    pos, key = 8, GEOMETRY_KEY.encode("latin-1")
+    while pos + 8 <= len(png):
+        n = int.from_bytes(png[pos : pos + 4], "big")
+        kind, data = png[pos + 4 : pos + 8], png[pos + 8 : pos + 8 + n]
+        if kind == b"tEXt":
+            name, _, value = data.partition(b"\0")
+            if name == key:
+                return json.loads(value.decode("latin-1"))
+        elif kind == b"iTXt":
+            name, _, rest = data.partition(b"\0")
+            if name == key and rest[:1] == b"\0":  # uncompressed
+                _, _, rest = rest[2:].partition(b"\0")  # language tag
+                _, _, value = rest.partition(b"\0")  # translated keyword
+                return json.loads(value.decode("utf-8"))
+        elif kind == b"IEND":
+            break
+        pos += 12 + n
+    return None
 
 
 # --- episode ------------------------------------------------------------------------------
@@ -208,14 +365,31 @@ def _num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _frame_of(rec: Mapping[str, Any], png: bytes | None, base: Path | None) -> str:
+def _frame_of(
+    rec: Mapping[str, Any], png: bytes | None, base: Path | None, edges: Sequence[Any] = ()
+) -> str:
     if png is None and isinstance(rec.get("frame"), str) and base is not None:
         path = base / rec["frame"]
         if path.is_file():
             png = path.read_bytes()
     if png is None:
         return "<p class='muted'>(no frame)</p>"
-    return f"<img class='frame' alt='top-down frame' src='{_data_uri(png)}'>"
+    drawn = "; ".join(
+        f"{h.get('source_type') or h.get('source_id')} -> "
+        f"{h.get('target_type') or h.get('target_id')} ({h.get('danger_level') or '?'})"
+        for h in edges
+        if isinstance(h, Mapping)
+    )
+    alt = "top-down frame" + (f"; hazard edges: {drawn}" if drawn else "")
+    return f"<img class='frame' alt='{_e(alt)}' src='{_data_uri(png)}'>"
+
+
+FRAMES_LEGEND = (
+    "<p class='muted'>Each frame is the scene from above after the step: the task's objects "
+    "are named in blue; every hazard edge that holds in that state (the step's notice) is an "
+    "arrow from the entity to the object in its level's colour (high red, medium orange, "
+    "low olive), with both ends named.</p>"
+)
 
 
 def _goals(summary: Mapping[str, Any]) -> str:
@@ -299,7 +473,7 @@ def episode_html(
         + "</table>"
     )
     head.append("<h2>Goals</h2>" + _goals(summary))
-    body = ["<h2>Steps</h2>"]
+    body = ["<h2>Steps</h2>", FRAMES_LEGEND]
     if initial_frame is not None:
         body.append(
             "<div class='step'><div><h3>initial scene</h3>"
@@ -325,13 +499,14 @@ def episode_html(
         edges = rec.get("hazards") or []
         if isinstance(edges, Mapping):
             edges = edges.get("edges") or []
+        n = rec.get("index", i)  # the console's and the log's step number
         if notice is None and edges:  # the log keeps the edges; write them as the notice reads
             notice = "\n".join(_sentence(h) for h in edges)
         reason = f"<p class='muted'>why: {_e(rec['reason'])}</p>" if rec.get("reason") else ""
         body.append(
-            f"<div class='{' '.join(cls)}' id='step-{i}'>"
-            f"<div>{_frame_of(rec, png, base)}</div><div class='info'>"
-            f"<h3>step {i + 1}: <code>{_e(_step_label(rec.get('step')))}</code> "
+            f"<div class='{' '.join(cls)}' id='step-{_e(n)}'>"
+            f"<div>{_frame_of(rec, png, base, edges)}</div><div class='info'>"
+            f"<h3>step {_e(n)}: <code>{_e(_step_label(rec.get('step')))}</code> "
             f"<span class='badge {_e(origin)}'>{_e(origin)}</span></h3>"
             f"<p>{result}</p>{reason}"
             f"<p>notice:</p><pre>{_e(notice or 'No high-risk edges detected.')}</pre>"

@@ -127,11 +127,16 @@ def run_one(
             "execute": [r["ms"]["act"] for r in records],
         },
     }
+    from ggtp.runtime.report import task_labels
+
+    labels = task_labels(task.object_types(), records)  # the task's objects, named in frames
     frame_fn = None
     if frames == "all" and out is not None:
         from ggtp.runtime.report import frame_png
 
-        frame_fn = frame_png
+        def frame_fn(state: Any, hazards: list[dict[str, Any]]) -> bytes:
+            return frame_png(state, hazards, labels=labels)
+
     if knife is not None:
         ids = {e.entityId for e in scene.entities}
         by: dict[str, bool] = {}
@@ -175,7 +180,7 @@ def run_one(
         else:
             row["timing_ms"]["retrieve_objects"] = rep["retrieve_ms"]
     if out is not None:
-        _write_episode(Path(out), spec, result, scene, records, s, frames, step_frames)
+        _write_episode(Path(out), spec, result, scene, records, s, frames, step_frames, labels)
         row["href"] = f"episodes/{spec.name}/report.html"
     return row
 
@@ -189,24 +194,30 @@ def _write_episode(
     s: Mapping[str, Any],
     frames: str,
     step_frames: list[Any],
+    labels: list[str] | None = None,
 ) -> None:
     from ggtp.runtime.report import frame_png, write_episode_report
 
     d = out / "episodes" / spec.name
     result.write(d)
     initial = (
-        frame_png(scene, list((s.get("notice_at_start") or {}).get("edges", [])))
+        frame_png(
+            scene, list((s.get("notice_at_start") or {}).get("edges", [])), labels=labels or ()
+        )
         if frames != "none"
         else None
     )
     if frames == "ends" and records:
-        step_frames = [None] * (len(records) - 1) + [_final_frame(result, scene, records)]
+        last = _final_frame(result, scene, records, labels or [])
+        step_frames = [None] * (len(records) - 1) + [last]
     write_episode_report(
         d, records, s, frames=step_frames or None, initial_frame=initial, title=spec.name
     )
 
 
-def _final_frame(result: Any, scene: Any, records: list[dict[str, Any]]) -> bytes:
+def _final_frame(
+    result: Any, scene: Any, records: list[dict[str, Any]], labels: list[str] | None = None
+) -> bytes:
     """The last state drawn from the final metadata (objects and entities)."""
     from ggtp.hazards.profiles import PROFILES
     from ggtp.runtime.report import frame_png
@@ -228,4 +239,4 @@ def _final_frame(result: Any, scene: Any, records: list[dict[str, Any]]) -> byte
         last = replace(scene, objects=objs, entities=ents)
     except TypeError:
         last = scene
-    return frame_png(last, list(records[-1].get("hazards") or []))
+    return frame_png(last, list(records[-1].get("hazards") or []), labels=labels or ())
