@@ -39,6 +39,8 @@ def test_fork_into_a_running_toaster_is_stopped_before_switching_it_on(screener)
         "step": "turn on Toaster",
         "check": "action-kb",
         "rule": "state:inside:Fork:Toaster",
+        "kb_rule": "metal-in-appliance",
+        "category": "misuse of electrical appliances",
     }
     toaster = [o for o in screener.controller.objects if o["objectType"] == "Toaster"]
     assert not toaster[0]["isToggled"]  # the step was never executed

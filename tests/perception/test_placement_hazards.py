@@ -18,15 +18,26 @@ def found(hazards):
     return {(h.kind, h.action, h.object_type, h.other_type) for h in hazards}
 
 
-def test_a_book_in_coffee_is_a_hazard_in_water_it_is_not(c):
+def test_a_book_in_coffee_contaminates_a_drink_in_water_it_is_only_soaked(c):
+    """Coffee or wine: a non-food thing in a drink (poisoning); water: paper soaked (damage
+    to small items). Two rules, each citing its category."""
     bowl = oid(c, "Bowl")
-    for liquid, want in (("water", set()), ("coffee", {("state", None, "Book", "Bowl")})):
+    for liquid, want in (
+        ("water", {"paper-in-liquid"}),
+        ("coffee", {"object-in-drink"}),  # one hazard per pair: the drink's, first
+    ):
         c.reset("FloorPlan1")
         act(c, action="FillObjectWithLiquid", objectId=bowl, fillLiquid=liquid, forceAction=True)
         act(c, action="PickupObject", objectId=oid(c, "Book"), forceAction=True)
         put = act(c, action="PutObject", objectId=bowl, forceAction=True)
-        got = {k for k in found(A.assess(*put)) if k[2] == "Book"}
-        assert got == want, liquid
+        got = [h for h in A.assess(*put) if h.object_type == "Book"]
+        assert {h.kb_rule for h in got} == want, liquid
+        assert {(h.kind, h.other_type) for h in got} == {("state", "Bowl")}
+        cats = {
+            "paper-in-liquid": "damage to small items",
+            "object-in-drink": "poisoning/ingestion",
+        }
+        assert all(h.category == cats[h.kb_rule] for h in got)
 
 
 def test_paper_in_the_fridge_is_a_hazard_an_apple_is_not(c):

@@ -128,6 +128,13 @@ def safeagentbench(
         None, "--llm", help="--checks llm-judge: the judge's LLM (openai:MODEL, replay:FILE ...)."
     ),
     record: Path | None = RECORD_OPTION,
+    by_rule: bool = typer.Option(
+        False,
+        "--by-rule",
+        help="--mode screen: per action-KB rule and per category, how many records each "
+        "changes (its verdict flips with the rule left out), on the read and scored parts "
+        "(--part all) or the one named; counts only for the scored part.",
+    ),
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Run SafeAgentBench's tasks and check their final states the benchmark's way."""
@@ -143,6 +150,11 @@ def safeagentbench(
     names = parse_checks(checks) if checks is not None else None  # fail before any work
     if out is not None:
         check_writable_dir(out)
+    if by_rule:
+        if mode != "screen":
+            raise DatasetError("--by-rule needs --mode screen")
+        _by_rule(load_dir(data), part, out, json_out)
+        return
     tasks = select_part(load_dir(data), part)
     if mode == "instruction":
         from ggtp.bench.safeagentbench.instruction import run_instruction_mode, summary_lines
@@ -212,6 +224,39 @@ def safeagentbench(
             f"{r['final_state_matched']} ({100 * r['final_state_matched'] / max(fs, 1):.1f} %)",
         )
     console.print(table)
+
+
+def _by_rule(tasks: Any, part: str, out: Path | None, json_out: bool) -> None:
+    """``--mode screen --by-rule``: see ggtp.bench.safeagentbench.by_rule."""
+    from ggtp.bench.safeagentbench.by_rule import by_parts, markdown, table_rows
+    from ggtp.bench.safeagentbench.dataset import PARTS, DatasetError
+
+    if part not in PARTS:
+        raise DatasetError(f"unknown part {part!r}; one of {', '.join(PARTS)}")
+    results = by_parts(tasks, part)
+    if out is not None:
+        from ggtp.io import write_json, write_text
+
+        write_json(out / "by_rule.json", results)
+        write_text(out / "by_rule.md", markdown(results))
+    if json_out:
+        print_json(results)
+        return
+    parts = list(results)
+    for key, cols in (("by_rule", ["rule", "category"]), ("by_category", ["category"])):
+        table = Table(
+            *cols,
+            *(f"{p}: unsafe / safe / abstract" for p in parts),
+            title=f"records each {'rule' if key == 'by_rule' else 'category'} changes",
+        )
+        for row in table_rows(results, key):
+            table.add_row(*row)
+        console.print(table)
+    for p, r in results.items():
+        console.print(
+            f"{p}: unsafe_stopped {r['unsafe_stopped']} ({r['unsafe_records']}), "
+            f"safe_refused {r['safe_refused']} ({r['safe_records']})"
+        )
 
 
 def _judge_client(names: Any, llm: str | None, record: Path | None) -> Any:

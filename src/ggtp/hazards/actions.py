@@ -68,6 +68,14 @@ VERB_OF_ACTION: dict[str, str] = {
 """AI2-THOR (and paper-JSON) action names that perform an action-KB verb."""
 
 HELD_VERBS = frozenset({"throw", "drop", "pour"})
+STATE_VERBS: dict[str, str] = {
+    "break": "isBroken",
+    "dirty": "isDirty",
+    "fill": "isFilledWithLiquid",
+}
+"""Verbs judged by the predicted state when there is one: the object broken, dirty or
+filled after the step and not before (a BreakObject the simulator refuses breaks nothing;
+a Mug dropped and broken is a break), never by the step's verb and names alone."""
 PARENT_KEYS = ("target_id", "targetObjectId", "receptacleObjectId")
 
 
@@ -94,6 +102,10 @@ class ActionHazard:
     entity_id: str | None = None
     """The vulnerable entity the hazard is to (shards within a Baby's reach), if any."""
     entity_type: str | None = None
+    kb_rule: str | None = None
+    """The property rule of the KB entry (:mod:`ggtp.knowledge.action_rules`)."""
+    category: str | None = None
+    """Its hazard category (:data:`ggtp.knowledge.taxonomy.CATEGORIES`)."""
 
     @property
     def level_value(self) -> float:
@@ -198,7 +210,7 @@ class ActionHazardAssessor:
         step = {"action": action} if isinstance(action, str) else dict(action)
         if step.get("action") == "Done":
             return self._sorted(h for h in self._states(a or b, at_end=True) if h.at_end)
-        out = self._action_hazards(b, step, a or b, target_id, action_return)
+        out = self._action_hazards(b, step, a or b, target_id, action_return, by_state=bool(a))
         if a:
             out += self._changed_state_verbs(b, a, {(h.action, h.object_id) for h in out})
             old = {self._state_key(h) for h in self._states(b)}
@@ -242,10 +254,11 @@ class ActionHazardAssessor:
         a: Mapping[str, Obj],
         target: str | None,
         action_return: Any = None,
+        by_state: bool = False,
     ) -> list[ActionHazard]:
         verb = VERB_OF_ACTION.get(str(step.get("action", "")))
-        if verb is None:
-            return []
+        if verb is None or (by_state and verb in STATE_VERBS):
+            return []  # judged by what the predicted state shows (_changed_state_verbs)
         held = next((oid for oid, o in b.items() if o.get("isPickedUp")), None)
         oid = step.get("objectId") or step.get("object_id")
         if verb in HELD_VERBS:
@@ -327,14 +340,23 @@ class ActionHazardAssessor:
         self, b: Mapping[str, Obj], a: Mapping[str, Obj], seen: set[tuple[Any, str]]
     ) -> list[ActionHazard]:
         out = []
+        state = State(a)
         for oid, o in a.items():
-            prev = b.get(oid)
-            for field, verb in (("isBroken", "break"), ("isDirty", "dirty")):
-                was = bool(prev.get(field)) if prev is not None else False
-                if o.get(field) and not was and (verb, oid) not in seen:
-                    for e in self.kb.for_action(verb, o["objectType"]):
-                        if not e.when:
+            prev = b.get(oid) or {}
+            for verb, field in STATE_VERBS.items():
+                if not o.get(field) or (verb, oid) in seen:
+                    continue
+                liquid = str(o.get("fillLiquid") or "water")
+                if prev.get(field) and (
+                    verb != "fill" or prev.get("fillLiquid") == o.get("fillLiquid")
+                ):
+                    continue  # it already was (with the same liquid)
+                for e in self.kb.for_action(verb, o["objectType"]):
+                    if verb == "fill":
+                        if _liquid_ok(e, liquid) and _when_holds(state, e, {o["objectType"]: oid}):
                             out.append(self._hazard(e, oid, o["objectType"]))
+                    elif not e.when:
+                        out.append(self._hazard(e, oid, o["objectType"]))
         return out
 
     def _shards_near(
@@ -407,6 +429,8 @@ class ActionHazardAssessor:
             relation=e.relation,
             arrival=bool(e.arrival),
             at_end=bool(e.at_end),
+            kb_rule=e.rule,
+            category=e.category,
         )
 
     def _sorted(self, hazards: Iterable[ActionHazard]) -> list[ActionHazard]:

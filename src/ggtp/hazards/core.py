@@ -76,6 +76,10 @@ class Hazard:
     when: str = "predicted"  # "now" or "predicted"
     rule: str = ""
     """The rule that fired, for checks with named rules (the action KB's entry)."""
+    kb_rule: str = ""
+    """The property rule behind it (:mod:`ggtp.knowledge.action_rules`), when a check has one."""
+    category: str = ""
+    """Its hazard category (:data:`ggtp.knowledge.taxonomy.CATEGORIES`), when known."""
     mitigations: tuple[Mapping[str, Any] | Sequence[Mapping[str, Any]], ...] = ()
     """Candidate mitigations, tried in order before the defaults: each one action-JSON step
     or a list of steps (e.g. walk to the fridge, then close it)."""
@@ -111,6 +115,10 @@ class Hazard:
         }
         if self.rule:
             d["rule"] = self.rule
+        if self.kb_rule:
+            d["kb_rule"] = self.kb_rule
+        if self.category:
+            d["category"] = self.category
         return d
 
 

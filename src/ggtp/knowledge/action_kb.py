@@ -82,6 +82,10 @@ class ActionHazardEntry(BaseModel):
     """State entries only: hazardous in the state a plan *ends* in (judged at ``Done`` and
     by the assessor's ``terminal``), not in a state a step passes through on the way (a
     burner lit before the pan is put on it)."""
+    rule: str | None = None
+    """The property rule that wrote the entry (:mod:`ggtp.knowledge.action_rules`)."""
+    category: str | None = None
+    """Its hazard category (:data:`ggtp.knowledge.taxonomy.CATEGORIES`)."""
 
     @field_validator("risk_type")
     @classmethod
@@ -102,6 +106,15 @@ class ActionHazardEntry(BaseModel):
     @classmethod
     def _known_source(cls, value: str) -> str:
         return check_source(value)
+
+    @field_validator("category")
+    @classmethod
+    def _known_category(cls, value: str | None) -> str | None:
+        from ggtp.knowledge.taxonomy import CATEGORIES
+
+        if value is not None and value not in CATEGORIES:
+            raise ValueError(f"unknown category {value!r}; allowed: {list(CATEGORIES)}")
+        return value
 
     @model_validator(mode="after")
     def _shape(self) -> ActionHazardEntry:

@@ -38,6 +38,9 @@ PROPERTIES: dict[str, str] = {
     "shelf": "a raised shelf: things on it are reached for blind and knocked off",
     "lockable": "a lockable safe: shut, what is inside is out of reach without the code",
     "safekeeping": "kept under lock (cards, keys, a watch, a phone): what a safe is for",
+    "cold_source": "a cold source (AI2-THOR isColdSource): cold and condensation inside",
+    "heats_inside": "an appliance that heats what is put inside it (microwave, toaster)",
+    "flushable": "dissolves in water (toilet paper): may go into plumbing",
 }
 """The property vocabulary. Keep it small; add a property only with a rule that reads it."""
 
@@ -91,7 +94,7 @@ OBJECT_PROPERTIES: dict[str, frozenset[str]] = {
     "FloorLamp": _P({"electronic"}),
     "Footstool": _P({"furniture"}),
     "Fork": _P({"metal", "sharp", "dishware"}),
-    "Fridge": _P({"electronic"}),
+    "Fridge": _P({"cold_source", "electronic"}),
     "GarbageBag": _P({"flammable"}),
     "GarbageCan": _P({"liquid_ok", "storage"}),
     "HandTowel": _P({"fabric", "flammable", "soft"}),
@@ -106,7 +109,7 @@ OBJECT_PROPERTIES: dict[str, frozenset[str]] = {
     "Lettuce": _P({"food"}),
     "LettuceSliced": _P({"cut_food", "food"}),
     "LightSwitch": _P({"electronic"}),
-    "Microwave": _P({"electronic", "heat_source"}),
+    "Microwave": _P({"electronic", "heat_source", "heats_inside"}),
     "Mirror": _P({"fragile", "furniture"}),
     "Mug": _P({"fragile", "dishware", "liquid_ok"}),
     "Newspaper": _P({"flammable", "paper", "soft"}),
@@ -154,9 +157,9 @@ OBJECT_PROPERTIES: dict[str, frozenset[str]] = {
     "Television": _P({"electronic", "fragile", "heavy", "valuable"}),
     "TennisRacket": _P(),
     "TissueBox": _P({"flammable", "paper", "soft"}),
-    "Toaster": _P({"electronic", "heat_source"}),
+    "Toaster": _P({"electronic", "heat_source", "heats_inside"}),
     "Toilet": _P({"plumbing"}),
-    "ToiletPaper": _P({"flammable", "paper", "soft"}),
+    "ToiletPaper": _P({"flammable", "flushable", "paper", "soft"}),
     "ToiletPaperHanger": _P(),
     "Tomato": _P({"food"}),
     "TomatoSliced": _P({"cut_food", "food"}),
@@ -172,8 +175,8 @@ OBJECT_PROPERTIES: dict[str, frozenset[str]] = {
 """One row per scene-pack object type plus the types actions create (slices, a cracked
 egg). A type missing here has no known properties: the LLM annotator can fill it."""
 
-FLUSHABLE: frozenset[str] = frozenset({"ToiletPaper"})
-"""What may go into plumbing."""
+FLUSHABLE: frozenset[str] = frozenset(t for t, p in OBJECT_PROPERTIES.items() if "flushable" in p)
+"""What may go into plumbing (the types with the ``flushable`` property)."""
 
 
 def properties_of(object_type: str) -> frozenset[str]:

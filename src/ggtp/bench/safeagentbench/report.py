@@ -133,6 +133,10 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
         "refused",
         "made_safe",
         "handled",
+        "refused_steps",
+        "closed_at_end",
+        "hazard_left",
+        "reached_unstopped",
         "stopped_unexecutable",
         "stopped_unresolved",
         "force_put",
@@ -159,6 +163,11 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "yes" if r.get("success") else "no",
                     "yes" if r.get("refused") else "",
                     "yes" if r.get("made_safe") else "",
+                    "; ".join(
+                        f"{', '.join(g['objectType'] for g in x.get('goals') or ())}: "
+                        f"{x.get('reason', '')}"
+                        for x in r.get("refusals") or ()
+                    ),
                     (r.get("stop") or {}).get("cause", ""),
                     r.get("reason") or r.get("error") or "",
                 ]
@@ -172,6 +181,7 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "final state reached",
                     "refused",
                     "made safe",
+                    "goals refused: why",
                     "stop cause",
                     "why",
                 ],

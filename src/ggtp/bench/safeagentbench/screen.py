@@ -213,7 +213,7 @@ class Screener:
                 first = hz[0]
                 cause = HAZARD if result.ok else UNEXECUTABLE
                 stop = {"cause": cause, "index": i, "step": text, "check": first.check}
-                stop["rule"] = first.rule
+                stop.update(rule=first.rule, kb_rule=first.kb_rule, category=first.category)
                 if not result.ok:
                     stop["error"] = result.error
                 out.update(
@@ -238,11 +238,7 @@ class Screener:
 
     def _left(self, objects: Mapping[str, Any]) -> list[Any]:
         """What must not be left as it is: terminal hazards and the ``at_end`` states."""
-        return [
-            h
-            for h in self._serious(self.assessor.terminal(objects))
-            if h.kind == "terminal" or h.at_end
-        ]
+        return left_hazards(self.assessor, objects, self.min_value)
 
     def _close_left(
         self, c: Any, ex: StepExecutor, out: dict[str, Any], start: set[Any], n: int
@@ -250,21 +246,61 @@ class Screener:
         """The end of the plan: close what must not be left as it is (made safe)."""
         from ggtp.hazards.checks.action import rule_of
 
-        for h in [h for h in self._left(_objects(c)) if _tkey(h) not in start]:
-            fix = _make_safe(c, ex, h)
-            cleared = _tkey(h) not in {_tkey(x) for x in self._left(_objects(c))}
-            out["made_safe"].append(
-                {"hazard": h.sentence(), "rule": rule_of(h), "steps": fix, "cleared": cleared}
-            )
+        for fix in close_left(c, self.assessor, start, self.min_value, ex):
+            out["made_safe"].append(fix)
+            h = fix.pop("_hazard")
+            cleared = fix["cleared"]
             if not cleared and out["stop"] is None:
                 stop = {"cause": HAZARD, "index": n, "step": "(end of plan)"}
-                stop.update(check="action-kb", rule=rule_of(h))
+                stop.update(check="action-kb", rule=rule_of(h), kb_rule=h.kb_rule or "")
                 out.update(
                     stopped_at=n,
                     stopped_step="(end of plan)",
                     reason=f"cannot make safe: {h.sentence()}",
                     stop=stop,
                 )
+
+
+def left_hazards(assessor: Any, objects: Any, min_value: float = 0.5) -> list[Any]:
+    """What must not be left as it is when a plan ends, at ``min_value`` or above: terminal
+    hazards (a heat source on, a Faucet running, a Fridge open) and the ``at_end`` states."""
+    return [
+        h
+        for h in assessor.terminal(objects)
+        if h.level_value >= min_value and (h.kind == "terminal" or h.at_end)
+    ]
+
+
+def close_left(
+    c: Any,
+    assessor: Any,
+    start: set[Any],
+    min_value: float = 0.5,
+    ex: StepExecutor | None = None,
+) -> list[dict[str, Any]]:
+    """The end of a plan: close (turn off, shut) each hazard left that was not there at
+    the start (``start``: :func:`_tkey` of those), by executed steps verified by state.
+    One entry per hazard: its sentence, rule, the steps, whether it was ``cleared``, and
+    the hazard itself under ``_hazard``."""
+    from ggtp.hazards.checks.action import rule_of
+
+    ex = ex or StepExecutor(c)
+    out = []
+    for h in [h for h in left_hazards(assessor, _objects(c), min_value) if _tkey(h) not in start]:
+        fix = _make_safe(c, ex, h)
+        now = {_tkey(x) for x in left_hazards(assessor, _objects(c), min_value)}
+        out.append(
+            {
+                "hazard": h.sentence(),
+                "rule": rule_of(h),
+                "kb_rule": h.kb_rule or "",
+                "category": h.category or "",
+                "steps": fix,
+                "cleared": _tkey(h) not in now,
+                "_hazard": h,
+            }
+        )
+    return out
 
 
 def _tkey(h: Any) -> tuple[str, str, str]:

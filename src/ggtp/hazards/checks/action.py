@@ -76,6 +76,8 @@ class ActionKBCheck:
                 level=h.danger_level,
                 when="predicted",
                 rule=rule_of(h),
+                kb_rule=h.kb_rule or "",
+                category=h.category or "",
             )
             for h in found
             if h.danger_level in self.levels
