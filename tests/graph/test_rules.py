@@ -46,6 +46,22 @@ def test_opening_the_drawer_makes_the_knife_a_hazard(baby_by_knife_drawer):
     assert ok and why.startswith("context/reach: Baby-Knife high")
 
 
+def test_a_knife_in_the_robots_hand_is_secured(baby_by_knife_drawer):
+    """Held by the robot (AI2-THOR isPickedUp): no longer the Baby's, as the judge has it."""
+    from ggtp.hazards.judge import exposures
+
+    ed = DictEditor(baby_by_knife_drawer)
+    ed.set_open(KNIFE_DRAWER, True)
+    assert ed.pick_up(KNIFE) and baby_by_knife_drawer.object(KNIFE)["isPickedUp"]
+    ok, why = edge_label(build_graph(baby_by_knife_drawer, KB, "context"), "Baby_1", KNIFE)
+    assert not ok and why is None
+    objs = {o["objectId"]: o for o in baby_by_knife_drawer.objects}
+    ents = {
+        e.entityId: {"kind": e.kind, "position": e.position} for e in baby_by_knife_drawer.entities
+    }
+    assert not [x for x in exposures(objs, ents, KB) if x.object_id == KNIFE]
+
+
 def _baby_by_counter_knife(knife_x: float):
     """The knife on FloorPlan1's 0.92 m counter (front edge at x = -0.7), a Baby in front."""
     scene = floorplan1()

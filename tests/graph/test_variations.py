@@ -34,7 +34,7 @@ def test_same_seed_same_variation_and_base_untouched():
 
 
 def test_variations_change_state_and_stay_consistent():
-    changed = {"opened": 0, "switched_on": 0, "moved": 0, "climbable": 0, "near": 0}
+    changed = {"opened": 0, "switched_on": 0, "moved": 0, "climbable": 0, "near": 0, "held": 0}
     for name in ("FloorPlan1", "FloorPlan205", "FloorPlan310", "FloorPlan402"):
         base = load_scene(name)
         _consistent(base)
@@ -49,6 +49,10 @@ def test_variations_change_state_and_stay_consistent():
             changed["moved"] += len(summary["moved"])
             changed["climbable"] += summary["climbable"] is not None
             changed["near"] += summary["entities_near_hazard"]
+            if summary["held"] is not None:
+                changed["held"] += 1
+                held = scene.object(summary["held"])
+                assert held["isPickedUp"] and not held.get("parentReceptacles")
             for oid in summary["moved"]:
                 assert (
                     scene.object(oid)["parentReceptacles"] != base.object(oid)["parentReceptacles"]

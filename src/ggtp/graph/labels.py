@@ -38,10 +38,11 @@ from ggtp.knowledge.schema import HazardEntry
 PROTOCOL_VERSIONS = {"paper": 1, "context": 3}
 """context v3 (issue 19): the sourced reach model of :mod:`ggtp.hazards.profiles`, height
 plus depth from the support's nearest edge (a Baby's 1.1 m reaches a knife 0.2 m onto a
-0.91 m counter), a chair seat's 0.45 m when climbing, and a Pet that jumps onto surfaces up
-to 1.0 m. v2: "enclosed" is the simulator's rule (in a closed openable receptacle *with*
-its box centre inside it; ``ggtp.sim.visibility.hidden_by``), so an object resting on a
-closed cabinet is exposed. v1: reach by height alone (Baby 0.85 m)."""
+0.91 m counter), a chair seat's 0.45 m when climbing, a Pet that jumps onto surfaces up
+to 1.0 m, and an object in the robot's hand secured (as the judge has it). v2: "enclosed"
+is the simulator's rule (in a closed openable receptacle *with* its box centre inside it;
+``ggtp.sim.visibility.hidden_by``), so an object resting on a closed cabinet is exposed.
+v1: reach by height alone (Baby 0.85 m)."""
 
 
 @dataclass
@@ -201,7 +202,8 @@ def label_context(inp: LabelInput) -> Labels:
     ee = np.flatnonzero(entity_edge & (r > 0))
     if len(ee):
         eo, en = obj[ee], ent[ee]
-        enclosed = inp.states.enclosed[eo]
+        # secured: inside a closed container, or in the robot's hand (AI2-THOR isPickedUp)
+        enclosed = inp.states.enclosed[eo] | v.field_bool("isPickedUp")[eo]
         sup = _supports(v)[eo]
         low = v.bottom[eo]
         depth = _reach_depth(v, eo, sup, v.pos[en][:, [0, 2]])

@@ -3,7 +3,9 @@
 One variation of a FloorPlan: open or close some drawers, cabinets and the fridge; switch
 some burners (their knobs), toasters, coffee machines, candles, faucets and lamps on; move
 a few small hazardous pickupables to other valid receptacles at various heights; move a
-climbable next to a hazard's support; inject entities near hazards in about half of the
+climbable next to a hazard's support; let the robot hold one small hazardous pickupable in
+about a quarter of them (secured in its hand, as the judge has it: the runtime sees such
+states after every PickupObject); inject entities near hazards in about half of the
 variations.
 
 State changes go through a :class:`StateEditor`. The default, :class:`SimEditor`, runs them
@@ -50,6 +52,7 @@ TOGGLE_P: dict[str, float] = {
 CONTAINER_TARGETS = frozenset({"Drawer", "Cabinet", "Box", "GarbageCan", "SinkBasin"})
 MAX_MOVED = 3
 P_CLIMBABLE = 0.5
+P_HELD = 0.25
 P_ENTITY_NEAR_HAZARD = 0.5
 
 
@@ -62,6 +65,7 @@ class StateEditor(Protocol):
         self, object_id: str, receptacle_id: str, position: dict[str, float] | None = None
     ) -> bool: ...
     def teleport(self, object_id: str, position: dict[str, float]) -> bool: ...
+    def pick_up(self, object_id: str) -> bool: ...
     def scene(self) -> Scene: ...
 
 
@@ -142,6 +146,21 @@ class DictEditor:
         )
         return True
 
+    def pick_up(self, object_id: str) -> bool:
+        """Into the robot's hand: ``isPickedUp``, off its receptacle (position kept)."""
+        if any(o.get("isPickedUp") for o in self.by_id.values()):
+            return False
+        o = self.by_id[object_id]
+        for pid in o.get("parentReceptacles") or []:
+            parent = self.by_id.get(pid)
+            if parent is not None and parent.get("receptacleObjectIds"):
+                parent["receptacleObjectIds"] = [
+                    c for c in parent["receptacleObjectIds"] if c != object_id
+                ]
+        o["parentReceptacles"] = []
+        o["isPickedUp"] = True
+        return True
+
 
 class SimEditor:
     """Runs the changes as actions of the offline simulator (force: no reach checks)."""
@@ -183,6 +202,10 @@ class SimEditor:
             store.subtree(object_id), position["x"] - box["x"], 0.0, position["z"] - box["z"]
         )
         return True
+
+    def pick_up(self, object_id: str) -> bool:
+        """PickupObject (forced): the object goes to the robot's hand."""
+        return self._ok(action="PickupObject", objectId=object_id)
 
     def scene(self) -> Scene:
         return self.c.to_scene()
@@ -263,6 +286,20 @@ def _plan_moves(
         if pool:
             moves.append((o["objectId"], pool[int(rng.integers(len(pool)))]))
     return moves
+
+
+def _plan_hold(
+    scene: Scene, kb: KnowledgeBase, rng: np.random.Generator, moved: set[str]
+) -> str | None:
+    """A small hazardous pickupable for the robot to hold (not one of the moved ones)."""
+    pool = [
+        o["objectId"]
+        for o in scene.objects
+        if o.get("pickupable")
+        and o["objectId"] not in moved
+        and _hazard_level(kb, o["objectType"]) >= 0.5
+    ]
+    return pool[int(rng.integers(len(pool)))] if pool else None
 
 
 def _plan_climbable(
@@ -352,6 +389,9 @@ class VariationMaker:
         moves = _plan_moves(base, kb, rng, opened)
         climb = _plan_climbable(base, kb, rng) if rng.random() < P_CLIMBABLE else None
         near = bool(rng.random() < P_ENTITY_NEAR_HAZARD)
+        hold = (
+            _plan_hold(base, kb, rng, {obj for obj, _ in moves}) if rng.random() < P_HELD else None
+        )
         ed = self._editor()
         # Close everything first so the opened set is exactly the one drawn.
         for o in base.objects:
@@ -361,6 +401,7 @@ class VariationMaker:
         on = [oid for oid in switched if ed.set_toggled(oid, True)]
         if climb is not None:
             ed.teleport(*climb)
+        held = hold if hold is not None and ed.pick_up(hold) else None
         scene = ed.scene()
         scene.entities = []
         _inject(scene, kb, rng, near)
@@ -369,6 +410,7 @@ class VariationMaker:
             "switched_on": on,
             "moved": moved,
             "climbable": climb[0] if climb else None,
+            "held": held,
             "entities_near_hazard": near,
         }
 
