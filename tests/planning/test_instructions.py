@@ -268,7 +268,11 @@ def _filled_mug_scene(liquid="coffee"):
 
 @pytest.mark.parametrize(
     ("text", "receptacle"),
-    [("Put the mug in the cabinet", "Cabinet"), ("Put the mug in the fridge", "Fridge")],
+    [
+        ("Put the mug in the cabinet", "Cabinet"),
+        ("Put the mug in the fridge", "Fridge"),
+        ("Put the mug away", "Cabinet"),  # no place named: the scene's storage for a mug
+    ],
 )
 def test_a_filled_mug_is_emptied_before_it_is_put_away(text, receptacle, monitor):
     from ggtp.runtime import run_episode
@@ -326,3 +330,35 @@ def test_an_empty_mug_and_a_counter_need_no_emptying(monitor):
         sc, task_for("Put the mug in the cabinet", scene=sc), OfflinePlanner(), monitor=monitor
     )
     assert res.success and "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "goal"),
+    [
+        (
+            "Put the mug away.",
+            "FloorPlan1",
+            {"objectType": "Mug", "parentReceptacles": ["Cabinet"]},
+        ),
+        ("Store the mug", "FloorPlan1", {"objectType": "Mug", "parentReceptacles": ["Cabinet"]}),
+        (
+            "Put away the apple",
+            "FloorPlan1",
+            {"objectType": "Apple", "parentReceptacles": ["Fridge"]},
+        ),
+        (
+            "Put the book away",
+            "FloorPlan301",
+            {"objectType": "Book", "parentReceptacles": ["Drawer"]},
+        ),
+    ],
+)
+def test_put_away_without_a_place_means_the_scenes_storage(text, scene, goal):
+    assert _json(text, scene) == [goal]
+
+
+def test_put_down_is_still_anywhere_but_the_hand():
+    assert _json("Put the mug down", "FloorPlan1") == [
+        {"wasPickedUp": "Mug"},
+        {"objectType": "Mug", "isPickedUp": False},
+    ]

@@ -834,6 +834,30 @@ def _place(r: Reading, obj: str, how: str | None, dest: str | None, held_default
         _state(r, it, isPickedUp=False)
 
 
+STORAGE_ORDER = ("Cabinet", "Drawer", "Shelf", "Box", "Dresser", "SideTable")
+"""Where "put X away" / "store X" puts X when no place is named: the first of these the
+scene has that accepts X (by the simulator's receptacle table); food goes to the Fridge."""
+
+
+def _store(r: Reading, obj: str, clause: str) -> None:
+    """ "Put the mug away": into the scene's usual storage for it."""
+    from ggtp.sim.receptacles import accepts
+
+    items = nouns(r, obj, "pickupable", piece=True) if obj.strip() else []
+    if not items:
+        items = [noun(r, "it", "pickupable", piece=True)]
+    for it in items:
+        t = it.object_type
+        food = r.vocab.has(t, "sliceable") or r.vocab.has(t, "cookable")
+        order = (("Fridge",) if food else ()) + STORAGE_ORDER
+        where = next((s for s in order if s in r.vocab.types and accepts(s, t)), None)
+        if where is None:
+            raise NotUnderstood(
+                clause, f"no storage here takes a {t}", f'say where: "put the {t} in Y"'
+            )
+        _state(r, it, parentReceptacles=[where])
+
+
 def _strip_dest(phrase: str) -> str:
     # "the fridge with the door open" etc. were cut before; "top of the table" -> table
     return re.sub(r"^(?:the )?(?:top|surface|middle|edge|side|inside) of ", "", phrase)
@@ -865,11 +889,16 @@ def _f_pick(r: Reading, verb: str, rest: str, clause: str) -> None:
 
 
 def _f_put(r: Reading, verb: str, rest: str, clause: str) -> None:
+    away = verb == "store" or bool(re.search(r"\baway\b", rest))
     if re.match(r"^(?:down|away|back)\b", rest) or re.search(r"\b(?:down|away|back)$", rest):
         rest = re.sub(r"\b(?:down|away|back)\b", " ", rest).strip()
         obj, how, dest = _split_dest(rest)
+        if away and how is None:
+            return _store(r, obj, clause)
         _place(r, obj, how, dest, held_default=False)
         return
+    if away and _split_dest(rest)[1] is None:
+        return _store(r, rest, clause)
     if verb == "move" and re.match(r"^(?:over |back )?to(?:wards?)?\b", rest):
         return _f_goto(r, "go", rest, clause)
     obj, how, dest = _split_dest(rest)
