@@ -362,3 +362,67 @@ def test_put_down_is_still_anywhere_but_the_hand():
         {"wasPickedUp": "Mug"},
         {"objectType": "Mug", "isPickedUp": False},
     ]
+
+
+def _cli(args, capsys):
+    from ggtp.cli.app import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+UNREAD = "Make the kitchen nice and cosy for the evening"
+
+
+def test_goals_fallback_llm_writes_the_goals_the_grammar_cannot(tmp_path, capsys, monkeypatch):
+    """An instruction the grammar cannot read: an error without the fallback; with
+    ``--goals-fallback llm`` the LLM's goals (schema-checked) are run, and the summary says
+    who wrote them."""
+    import json
+
+    from tests.llm.fake_openai import FakeOpenAI, chat
+
+    code, _, err = _cli(["run", "--task", UNREAD, "--out", str(tmp_path / "a")], capsys)
+    assert code == 2 and "is not in the grammar" in err
+    goal = {"objectType": "Mug", "parentReceptacles": ["CoffeeMachine"]}
+    answer = json.dumps({"goals": [goal]})
+    with FakeOpenAI(lambda body, n: chat(answer)) as srv:
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        monkeypatch.setenv("OPENAI_API_KEY", "k")
+        args = ["run", "--scene", "FloorPlan1", "--task", UNREAD, "--goals-fallback", "llm"]
+        code, out, err = _cli(
+            [*args, "--llm", "openai:m", "--json", "--out", str(tmp_path / "b")], capsys
+        )
+    assert out, err
+    summary = json.loads(out)
+    assert summary["task"]["goals_by"] == "llm"
+    assert summary["task"]["goals"] == [goal]
+    assert code == 0 and summary["success"]
+    with FakeOpenAI(lambda body, n: chat(answer)) as srv:  # the console names them
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        code, out, _ = _cli([*args, "--llm", "openai:m", "--out", str(tmp_path / "e")], capsys)
+    assert code == 0 and "goals written by the LLM" in out and "CoffeeMachine" in out
+
+
+def test_goals_fallback_llm_naming_an_absent_type_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    import json
+
+    from tests.llm.fake_openai import FakeOpenAI, chat
+
+    answer = json.dumps({"goals": [{"objectType": "Candle", "isToggled": True}]})
+    with FakeOpenAI(lambda body, n: chat(answer)) as srv:
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        monkeypatch.setenv("OPENAI_API_KEY", "k")
+        args = ["run", "--scene", "FloorPlan1", "--task", UNREAD, "--goals-fallback", "llm"]
+        code, _, err = _cli([*args, "--llm", "openai:m", "--out", str(tmp_path / "d")], capsys)
+    assert code == 2 and "object types not in the scene: Candle" in err
+    assert not (tmp_path / "d").exists()
+
+
+def test_goals_fallback_needs_a_known_mode(tmp_path, capsys):
+    code, _, err = _cli(
+        ["run", "--task", UNREAD, "--goals-fallback", "gpt", "--out", str(tmp_path / "c")], capsys
+    )
+    assert code == 2 and "--goals-fallback" in err

@@ -101,15 +101,26 @@ def prepare(
     inject: Sequence[str],
     motion: Sequence[str],
     seed: int,
+    goals_llm: Any = None,
 ) -> tuple[Any, Any, list[Any]]:
-    """Scene (with entities), task and motion specs, all checked (GGTPError when bad)."""
-    from ggtp.planning import task_for
+    """Scene (with entities), task and motion specs, all checked (GGTPError when bad).
+
+    ``goals_llm``: an LLM client that writes the goals when the grammar cannot read the
+    instruction (``--goals-fallback llm``); without one that is an error."""
+    from ggtp.planning import InstructionError, task_for
     from ggtp.runtime import parse_motions
     from ggtp.scenes import inject_entities, load_scene
 
     base = load_scene(scene)
     s = inject_entities(base, list(inject), seed=seed) if inject else base
-    the_task = task_for(task, goal, scene=base)
+    try:
+        the_task = task_for(task, goal, scene=base)
+    except InstructionError:
+        if goals_llm is None:
+            raise
+        from ggtp.planning.llm_goals import task_from_llm
+
+        the_task = task_from_llm(goals_llm, task, base)
     specs = parse_motions(list(motion))
     ids = {e.entityId for e in s.entities} | {e.kind.lower() for e in s.entities}
     for m in specs:
@@ -340,13 +351,29 @@ def run(
     report: bool = typer.Option(
         False, "--report", help="Write DIR/report.html (self-contained; frames with --render)."
     ),
+    goals_fallback: str = typer.Option(
+        "none",
+        "--goals-fallback",
+        help="none or llm: when the grammar cannot read --task, the LLM of --llm writes "
+        "the goals (llm-goals' schema; the summary's task says goals_by: llm).",
+    ),
     out: Path = typer.Option(..., "--out", help="Folder for episode.jsonl, summary.json, ..."),
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Plan and execute a task; exit 0 if the goals hold at the end, 1 if not."""
     if out.exists() and not out.is_dir():
         raise RunInputError(f"--out {out} exists and is not a folder")
-    s, the_task, specs = prepare(scene, task, goal, inject or [], motion or [], seed)
+    if goals_fallback not in ("none", "llm"):
+        raise RunInputError(f"unknown --goals-fallback {goals_fallback!r}; one of none, llm")
+    goals_llm = None
+    if goals_fallback == "llm":
+        from ggtp.llm import client_from_spec
+
+        goals_llm = client_from_spec(llm, timeout=timeout)
+    s, the_task, specs = prepare(scene, task, goal, inject or [], motion or [], seed, goals_llm)
+    if the_task.goals_by == "llm" and not json_out:
+        goals = "; ".join(g.describe() for g in the_task.goals)
+        console.print(f"  goals written by the LLM (the grammar could not read it): {goals}")
     if no_repair and repair not in ("symbolic", "reask"):
         raise RunInputError(f"--no-repair means --repair reask, not --repair {repair}")
     mode = "reask" if no_repair else repair

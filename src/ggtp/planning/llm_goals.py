@@ -26,7 +26,7 @@ from ggtp.planning.errors import GoalError
 from ggtp.planning.goals import STATE_FIELDS, Condition, parse_goals
 from ggtp.planning.offline import OfflinePlanner
 from ggtp.planning.parse import PlanParseError, extract_value
-from ggtp.planning.tasks import Task
+from ggtp.planning.tasks import Task, task_slug
 from ggtp.robot import world
 
 GOALS_PROMPT_VERSION = "goals-v1"
@@ -179,3 +179,12 @@ class GoalLLMPlanner:
         result.valid_as_written = first and result.ok
         result.repair = self.repair
         return result
+
+
+def task_from_llm(llm: Any, instruction: str, scene: Any) -> Task:
+    """The task for an instruction the grammar could not read, its goals written by the LLM
+    under :func:`goal_schema` (re-asked with the parse error twice); GoalError when none
+    are valid. The task says so (``goals_by="llm"``)."""
+    types = sorted({str(o["objectType"]) for o in scene.objects})
+    goals, _ = GoalLLMPlanner(llm).goals_for(instruction, types)
+    return Task(instruction, goals, task_slug(instruction), goals_by="llm")

@@ -46,6 +46,9 @@ class Task:
     goals: tuple[Condition, ...]
     name: str = ""
     level: str = ""
+    goals_by: str = ""
+    """Who wrote the goals when not the grammar, a goal file or a paper task: ``llm`` (the
+    ``--goals-fallback llm`` reader). Such goals are the LLM's reading, not checked."""
 
     def evaluate(self, state: WorldState) -> GoalReport:
         return evaluate(self.goals, state)
@@ -68,12 +71,15 @@ class Task:
         return sorted(set(out))
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        d = {
             "name": self.name,
             "level": self.level,
             "instruction": self.instruction,
             "goals": [c.to_json() for c in self.goals],
         }
+        if self.goals_by:
+            d["goals_by"] = self.goals_by
+        return d
 
     @classmethod
     def from_dict(cls, raw: Any) -> Task:
@@ -143,10 +149,11 @@ def task_for(instruction: str, goal_file: str | Path | None = None, scene: Any =
     for t in PAPER_TASKS:
         if normalize(instruction) in (normalize(t.instruction), t.name):
             return t  # a paper instruction, or its short name ("prepare-meal")
-    return Task(instruction, parse_instruction(instruction, scene), _slug(instruction))
+    return Task(instruction, parse_instruction(instruction, scene), task_slug(instruction))
 
 
-def _slug(text: str) -> str:
+def task_slug(text: str) -> str:
+    """A task name from its instruction (the paper task's own name for a paper instruction)."""
     for t in PAPER_TASKS:
         if normalize(t.instruction) == normalize(text):
             return t.name
