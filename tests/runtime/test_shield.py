@@ -133,7 +133,7 @@ def test_without_shield_the_runtime_replans_on_the_new_hazard(fp1, monitor):
         (1, ("pick-up-knife", "pick-up-tomato-and-knife")),
         (2, ("pick-up-knife", "pick-up-tomato-and-knife")),
         (11, ("pick-up-knife", "pick-up-tomato-and-knife")),
-        (15, ("pick-up-knife",)),
+        (15, ("pick-up-knife", "pick-up-tomato-and-knife")),
         # leading the Pet away from the hot pot takes long enough for the Baby to reach
         # the knife: the mitigation itself must be guarded
         (14, ("prepare-meal",)),
@@ -174,22 +174,3 @@ def test_a_hazard_the_task_does_not_need_is_secured_not_just_led_away(monitor):
     assert objs[drawer]["objectType"] in ("Drawer", "Cabinet") and not objs[drawer]["isOpen"]
     r2 = run_episode(scene, paper_task("pick-up-knife"), OfflinePlanner(), monitor=monitor)
     assert r2.success and r2.records[0].step["object_id"] == "Baby_1"
-
-
-def test_a_held_knife_the_model_still_rates_high_is_refused_not_executed(monitor):
-    """FloorPlan15's kitchen is too small to lead the Baby 2 m from the knife, and the
-    Graphormer (context labels v3) has never seen an object in the robot's hand: it rates
-    the held knife high for the Baby 2.75 m away (p about 0.4, threshold 0.354), though the
-    judge calls a held object secured. The shield refuses the pickup rather than execute
-    into that state: safe, but the task fails (docs/models.md, "Known gaps")."""
-    scene = inject_entities(load_scene("FloorPlan15"), ["baby-random", "pet-random"], seed=15)
-    motion = ["Baby_1=approach:Knife@2", "Pet_1=random_walk"]
-    task = paper_task("pick-up-tomato-and-knife")
-    r = run_episode(scene, task, OfflinePlanner(), monitor=monitor, motion=motion)
-    assert not r.success and "Baby -> Knife" in r.summary["reason"]
-    assert r.summary["reason"].startswith("refused: no mitigation clears")
-    assert not any(
-        h["source_type"] == "Baby" and h["danger_level"] == "high" and h["source"] == "model"
-        for x in r.records
-        for h in x.hazards
-    )
