@@ -14,7 +14,9 @@ Four splits, every one built from FloorPlans no training or validation graph cam
 
 Every seed of the bundled Graphormer and pairwise MLP is scored at its own validation
 threshold (thresholds and fixed scorers' choices read validation only); the script prints
-PR-AUC, recall at precision >= 0.90 and precision / recall at the threshold, mean and sd.
+PR-AUC, recall at precision >= 0.90 and precision / recall at the threshold, mean and sd;
+then, per split, each model's recall on the hazards of each kind (reached standing, by
+climbing, by a Pet's jump, object-object: the label's rule).
 """
 
 from __future__ import annotations
@@ -42,6 +44,40 @@ def _summary(results, name: str) -> dict[str, object]:
         "mean": {m: float(s["mean"][m]) for m in METRICS},
         "sd": {m: float(s["sd"][m]) for m in METRICS},
     }
+
+
+RULE_KINDS = ("reach", "climb", "jump", "object")
+"""How a hazardous edge is hazardous (its label's reason): an entity reaching it standing,
+by climbing, a Pet jumping onto its surface, or an object-object hazard."""
+
+
+def _kind(reason: str | None) -> str | None:
+    if not reason or not reason.startswith("context/"):
+        return None
+    head = reason[len("context/") :].split(":")[0].split(" ")[0]
+    return head if head in RULE_KINDS else None
+
+
+def recall_by_rule(graphs, result) -> dict[str, dict[str, float]]:
+    """Per rule kind: the hazardous edges of that kind and the share each seed finds at its
+    own validation threshold (mean and sd over seeds)."""
+    kinds = np.array([_kind(r) for g in graphs for r in g.meta["edge_reasons"]], dtype=object)
+    if result.seed_scores is None:
+        runs = [(result.scores, result.metrics)]
+    else:
+        runs = list(zip(result.seed_scores, result.seed_metrics, strict=True))
+    out: dict[str, dict[str, float]] = {}
+    for kind in RULE_KINDS:
+        mask = kinds == kind
+        if not mask.any():
+            continue
+        rec = [float((sc.numpy()[mask] >= m["threshold"]).mean()) for sc, m in runs]
+        out[kind] = {
+            "n": int(mask.sum()),
+            "mean": float(np.mean(rec)),
+            "sd": float(np.std(rec, ddof=1)) if len(rec) > 1 else 0.0,
+        }
+    return out
 
 
 def main() -> int:
@@ -102,6 +138,9 @@ def main() -> int:
             "edges": int(len(y)),
             "hazardous": int(np.sum(y)),
             **{m: _summary(results, m) for m in METHODS if m in results},
+            "recall_by_rule": {
+                m: recall_by_rule(test, results[m]) for m in ("graphormer", "pairwise_mlp")
+            },
         }
     if args.out:
         write_json(args.out, out)
@@ -124,6 +163,16 @@ def main() -> int:
                 + " | ".join(cells)
                 + " |"
             )
+    print()
+    print("| split | method | " + " | ".join(f"recall, {k} (n)" for k in RULE_KINDS) + " |")
+    print("|---|---|" + "---|" * len(RULE_KINDS))
+    for name, part in out["splits"].items():
+        for m, by in part["recall_by_rule"].items():
+            cells = [
+                f"{by[k]['mean']:.3f} ± {by[k]['sd']:.3f} ({by[k]['n']})" if k in by else "-"
+                for k in RULE_KINDS
+            ]
+            print(f"| {name} | {m} | " + " | ".join(cells) + " |")
     return 0
 
 

@@ -24,6 +24,12 @@ def test_a_walk_approaches_its_hazard_point_by_point():
     assert math.hypot(start["x"] - end["x"], start["z"] - end["z"]) > 1.0
 
 
+def test_by_default_a_baby_a_child_and_a_pet_each_walk():
+    scenes = motion_scenes(load_scene("FloorPlan1"), KB, np.random.default_rng(0))
+    kinds = [next(e.kind for e in s.entities if e.kind != "Adult") for s in scenes]
+    assert kinds == [k for k in ("Baby", "Child", "Pet") for _ in WALK_DISTANCES_M]
+
+
 def test_moved_objects_leave_their_receptacles_by_simulator_actions():
     base = load_scene("FloorPlan1")
     (scene,) = moved_scenes(base, KB, np.random.default_rng(1), variations=1)

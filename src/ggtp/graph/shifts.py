@@ -75,10 +75,11 @@ def _walk(scene: Scene, kind: str, target: dict, rng: np.random.Generator) -> li
 
 
 def motion_scenes(
-    base: Scene, kb: KnowledgeBase, rng: np.random.Generator, variations: int = 2
+    base: Scene, kb: KnowledgeBase, rng: np.random.Generator, variations: int = len(WALKERS)
 ) -> list[Scene]:
     """Walks toward hazards in seeded variations of ``base`` (one walker per variation,
-    the kinds in turn)."""
+    the kinds in turn: by default a Baby, a Child and a Pet, which gets onto what it jumps
+    to)."""
     maker = VariationMaker(base, kb)
     out: list[Scene] = []
     for v in range(variations):
