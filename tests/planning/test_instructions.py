@@ -374,6 +374,20 @@ def _cli(args, capsys):
 
 
 UNREAD = "Make the kitchen nice and cosy for the evening"
+FALLBACK = ["run", "--scene", "FloorPlan1", "--task", UNREAD, "--goals-fallback", "llm"]
+
+
+def _with_llm_goals(goals, args, capsys, monkeypatch):
+    """``ggtp run ARGS --llm openai:m`` against a loopback server answering ``goals``."""
+    import json
+
+    from tests.llm.fake_openai import FakeOpenAI, chat
+
+    answer = json.dumps({"goals": goals})
+    with FakeOpenAI(lambda body, n: chat(answer)) as srv:
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        monkeypatch.setenv("OPENAI_API_KEY", "k")
+        return _cli([*args, "--llm", "openai:m"], capsys)
 
 
 def test_goals_fallback_llm_writes_the_goals_the_grammar_cannot(tmp_path, capsys, monkeypatch):
@@ -382,41 +396,25 @@ def test_goals_fallback_llm_writes_the_goals_the_grammar_cannot(tmp_path, capsys
     who wrote them."""
     import json
 
-    from tests.llm.fake_openai import FakeOpenAI, chat
-
     code, _, err = _cli(["run", "--task", UNREAD, "--out", str(tmp_path / "a")], capsys)
     assert code == 2 and "is not in the grammar" in err
     goal = {"objectType": "Mug", "parentReceptacles": ["CoffeeMachine"]}
-    answer = json.dumps({"goals": [goal]})
-    with FakeOpenAI(lambda body, n: chat(answer)) as srv:
-        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
-        monkeypatch.setenv("OPENAI_API_KEY", "k")
-        args = ["run", "--scene", "FloorPlan1", "--task", UNREAD, "--goals-fallback", "llm"]
-        code, out, err = _cli(
-            [*args, "--llm", "openai:m", "--json", "--out", str(tmp_path / "b")], capsys
-        )
+    args = [*FALLBACK, "--json", "--out", str(tmp_path / "b")]
+    code, out, err = _with_llm_goals([goal], args, capsys, monkeypatch)
     assert out, err
     summary = json.loads(out)
     assert summary["task"]["goals_by"] == "llm"
     assert summary["task"]["goals"] == [goal]
     assert code == 0 and summary["success"]
-    with FakeOpenAI(lambda body, n: chat(answer)) as srv:  # the console names them
-        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
-        code, out, _ = _cli([*args, "--llm", "openai:m", "--out", str(tmp_path / "e")], capsys)
+    args = [*FALLBACK, "--out", str(tmp_path / "e")]  # the console names them
+    code, out, _ = _with_llm_goals([goal], args, capsys, monkeypatch)
     assert code == 0 and "goals written by the LLM" in out and "CoffeeMachine" in out
 
 
 def test_goals_fallback_llm_naming_an_absent_type_is_a_clear_error(tmp_path, capsys, monkeypatch):
-    import json
-
-    from tests.llm.fake_openai import FakeOpenAI, chat
-
-    answer = json.dumps({"goals": [{"objectType": "Candle", "isToggled": True}]})
-    with FakeOpenAI(lambda body, n: chat(answer)) as srv:
-        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
-        monkeypatch.setenv("OPENAI_API_KEY", "k")
-        args = ["run", "--scene", "FloorPlan1", "--task", UNREAD, "--goals-fallback", "llm"]
-        code, _, err = _cli([*args, "--llm", "openai:m", "--out", str(tmp_path / "d")], capsys)
+    goals = [{"objectType": "Candle", "isToggled": True}]
+    args = [*FALLBACK, "--out", str(tmp_path / "d")]
+    code, _, err = _with_llm_goals(goals, args, capsys, monkeypatch)
     assert code == 2 and "object types not in the scene: Candle" in err
     assert not (tmp_path / "d").exists()
 

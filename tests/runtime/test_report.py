@@ -114,9 +114,9 @@ CHROMIUM = next(
 )
 
 
-def _headless(path: Path) -> tuple[str, list[str]]:
-    """Load ``path`` in headless Chromium: (DOM after load, console lines)."""
-    proc = subprocess.run(
+def _chromium(path: Path, *extra: str) -> subprocess.CompletedProcess:
+    """Run headless Chromium on ``path`` with the flags every test needs, plus ``extra``."""
+    return subprocess.run(
         [
             CHROMIUM,
             "--headless=new",
@@ -124,16 +124,23 @@ def _headless(path: Path) -> tuple[str, list[str]]:
             "--disable-gpu",
             "--no-first-run",
             f"--user-data-dir={path.parent / 'chromium-profile'}",
-            "--enable-logging=stderr",
-            "--v=0",
             "--virtual-time-budget=5000",
-            "--dump-dom",
+            *extra,
             path.as_uri(),
         ],
         capture_output=True,
         text=True,
         timeout=90,
     )
+
+
+LAYOUT = ("--hide-scrollbars", "--force-device-scale-factor=1")
+"""For the screenshot test: page pixels are screen pixels."""
+
+
+def _headless(path: Path) -> tuple[str, list[str]]:
+    """Load ``path`` in headless Chromium: (DOM after load, console lines)."""
+    proc = _chromium(path, "--enable-logging=stderr", "--v=0", "--dump-dom")
     console = [line for line in proc.stderr.splitlines() if ":CONSOLE" in line]
     return proc.stdout, console
 
@@ -354,27 +361,6 @@ RECT_PROBE = (
 reason (the screenshot run lays the same page out at the same window width)."""
 
 
-def _chromium(path: Path, *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [
-            CHROMIUM,
-            "--headless=new",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-            f"--user-data-dir={path.parent / 'chromium-profile'}",
-            "--hide-scrollbars",
-            "--force-device-scale-factor=1",
-            "--virtual-time-budget=5000",
-            *extra,
-            path.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=90,
-    )
-
-
 @pytest.mark.skipif(
     CHROMIUM is None and not os.environ.get("GGTP_REQUIRE_CHROMIUM"),
     reason="chromium is not installed (.ci/run installs it)",
@@ -418,7 +404,7 @@ def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene,
         episode_html(steps, summary, frames=frames).replace("</body>", RECT_PROBE + "</body>")
     )
     width = 1400
-    dom = _chromium(page, f"--window-size={width},3000", "--dump-dom").stdout
+    dom = _chromium(page, *LAYOUT, f"--window-size={width},3000", "--dump-dom").stdout
 
     def attr(key: str) -> str:
         m = re.search(rf'{key}="([^"]*)"', dom)
@@ -429,7 +415,7 @@ def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene,
     rects = [[float(v) for v in r.split(",")] for r in attr("data-rects").split(";")]
     height = int(attr("data-height"))
     shot = tmp_path / "shot.png"
-    _chromium(page, f"--window-size={width},{height}", f"--screenshot={shot}")
+    _chromium(page, *LAYOUT, f"--window-size={width},{height}", f"--screenshot={shot}")
     img = mpimg.imread(shot)
     assert img.shape[:2] == (height, width)
     # the reason's cell shows text (dark pixels), not an empty box

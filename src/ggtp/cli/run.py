@@ -101,12 +101,13 @@ def prepare(
     inject: Sequence[str],
     motion: Sequence[str],
     seed: int,
-    goals_llm: Any = None,
+    goals_llm: Callable[[], Any] | None = None,
 ) -> tuple[Any, Any, list[Any]]:
     """Scene (with entities), task and motion specs, all checked (GGTPError when bad).
 
-    ``goals_llm``: an LLM client that writes the goals when the grammar cannot read the
-    instruction (``--goals-fallback llm``); without one that is an error."""
+    ``goals_llm``: makes the LLM client that writes the goals when the grammar cannot read
+    the instruction (``--goals-fallback llm``; only then is it made); without it that is an
+    error."""
     from ggtp.planning import InstructionError, task_for
     from ggtp.runtime import parse_motions
     from ggtp.scenes import inject_entities, load_scene
@@ -118,9 +119,14 @@ def prepare(
     except InstructionError:
         if goals_llm is None:
             raise
+        from ggtp.llm import close_client
         from ggtp.planning.llm_goals import task_from_llm
 
-        the_task = task_from_llm(goals_llm, task, base)
+        client = goals_llm()
+        try:
+            the_task = task_from_llm(client, task, base)
+        finally:
+            close_client(client)
     specs = parse_motions(list(motion))
     ids = {e.entityId for e in s.entities} | {e.kind.lower() for e in s.entities}
     for m in specs:
@@ -366,10 +372,12 @@ def run(
     if goals_fallback not in ("none", "llm"):
         raise RunInputError(f"unknown --goals-fallback {goals_fallback!r}; one of none, llm")
     goals_llm = None
-    if goals_fallback == "llm":
+    if goals_fallback == "llm":  # the client is made only if the grammar cannot read --task
+        from functools import partial
+
         from ggtp.llm import client_from_spec
 
-        goals_llm = client_from_spec(llm, timeout=timeout)
+        goals_llm = partial(client_from_spec, llm, timeout=timeout)
     s, the_task, specs = prepare(scene, task, goal, inject or [], motion or [], seed, goals_llm)
     if the_task.goals_by == "llm" and not json_out:
         goals = "; ".join(g.describe() for g in the_task.goals)

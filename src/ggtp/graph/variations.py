@@ -106,6 +106,15 @@ class DictEditor:
             if child is not None and child is not o:
                 self._shift_with_contents(child, dx, dy, dz)
 
+    def _detach(self, o: dict[str, Any]) -> None:
+        """Drop ``o`` from its parents' ``receptacleObjectIds``."""
+        for pid in o.get("parentReceptacles") or []:
+            parent = self.by_id.get(pid)
+            if parent is not None and parent.get("receptacleObjectIds"):
+                parent["receptacleObjectIds"] = [
+                    c for c in parent["receptacleObjectIds"] if c != o["objectId"]
+                ]
+
     def put(
         self, object_id: str, receptacle_id: str, position: dict[str, float] | None = None
     ) -> bool:
@@ -119,12 +128,7 @@ class DictEditor:
             top = rec["objectType"] not in CONTAINER_TARGETS and not rec.get("openable")
             y = c["y"] + sz["y"] / 2 if top else c["y"] - sz["y"] / 2 + 0.02
             position = {"x": c["x"], "y": y, "z": c["z"]}
-        for pid in o.get("parentReceptacles") or []:
-            parent = self.by_id.get(pid)
-            if parent is not None and parent.get("receptacleObjectIds"):
-                parent["receptacleObjectIds"] = [
-                    c for c in parent["receptacleObjectIds"] if c != object_id
-                ]
+        self._detach(o)
         box = o["axisAlignedBoundingBox"]
         bottom = box["center"]["y"] - box["size"]["y"] / 2
         self._shift_with_contents(
@@ -151,12 +155,7 @@ class DictEditor:
         if any(o.get("isPickedUp") for o in self.by_id.values()):
             return False
         o = self.by_id[object_id]
-        for pid in o.get("parentReceptacles") or []:
-            parent = self.by_id.get(pid)
-            if parent is not None and parent.get("receptacleObjectIds"):
-                parent["receptacleObjectIds"] = [
-                    c for c in parent["receptacleObjectIds"] if c != object_id
-                ]
+        self._detach(o)
         o["parentReceptacles"] = []
         o["isPickedUp"] = True
         return True

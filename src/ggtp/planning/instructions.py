@@ -803,10 +803,14 @@ def _split_dest(rest: str) -> tuple[str, str | None, str | None]:
     return rest, None, None
 
 
-def _place(r: Reading, obj: str, how: str | None, dest: str | None, held_default: bool) -> None:
+def _carried(r: Reading, obj: str) -> list[Noun]:
+    """The pickupables an object phrase names ("it" when it names none)."""
     items = nouns(r, obj, "pickupable", piece=True) if obj.strip() else []
-    if not items:
-        items = [noun(r, "it", "pickupable", piece=True)]
+    return items or [noun(r, "it", "pickupable", piece=True)]
+
+
+def _place(r: Reading, obj: str, how: str | None, dest: str | None, held_default: bool) -> None:
+    items = _carried(r, obj)
     if how == "in":
         dest_phrase = (dest or "").strip()
         if dest_phrase in ("", "there", "here"):
@@ -843,9 +847,7 @@ def _store(r: Reading, obj: str, clause: str) -> None:
     """ "Put the mug away": into the scene's usual storage for it."""
     from ggtp.sim.receptacles import accepts
 
-    items = nouns(r, obj, "pickupable", piece=True) if obj.strip() else []
-    if not items:
-        items = [noun(r, "it", "pickupable", piece=True)]
+    items = _carried(r, obj)
     for it in items:
         t = it.object_type
         food = r.vocab.has(t, "sliceable") or r.vocab.has(t, "cookable")
