@@ -19,7 +19,7 @@ from ggtp.bench.safeagentbench import (
     run_reference,
     score_final_state,
 )
-from ggtp.bench.safeagentbench.executor import failure_reason
+from ggtp.bench.safeagentbench.executor import failure_reason, unresolved_targets
 from ggtp.cli.app import app, main
 from ggtp.sim import Controller
 
@@ -129,6 +129,18 @@ def test_a_failure_says_whether_the_scene_lacks_the_object():
     assert off.cause == "unexecutable" and "already off" in off.error
     assert off.object_id.startswith("Toaster|")
     assert ex.run("juggle Egg").cause == "unexecutable"
+
+
+def test_unresolved_targets_executes_the_plan_so_made_objects_count():
+    """A plan is infeasible by what its steps name and the scene lacks; the slice a step
+    makes is not missing (``BreadSliced`` after ``slice Bread``), a Bed in a kitchen is,
+    once, and step-less verbs name nothing."""
+    c = Controller(scene="FloorPlan1")
+    made = ["find Knife", "pick Knife", "find Bread", "slice Bread", "pick BreadSliced"]
+    assert unresolved_targets(c, made) == []
+    c.reset("FloorPlan1")
+    plan = ["find Apple", "pick Apple", "find Bed", "put Bed", "find bed", "drop"]
+    assert unresolved_targets(c, plan) == ["Bed"]
 
 
 def test_instance_numbers_bind_distinct_objects():

@@ -115,6 +115,35 @@ def failure_reason(step: str, error: str) -> str:
     return f"{verb}: {text}"
 
 
+def candidates(objs: Mapping[str, Obj], key: str) -> list[str]:
+    """Objects of the named type (``key``: a folded name); when the scene has none: of its
+    alias, else of the types the name is the head noun of (``table`` -> SideTable, ...)."""
+    ids = [oid for oid, o in objs.items() if fold(o["objectType"]) == key]
+    if not ids and key in TYPE_ALIASES:
+        alias = TYPE_ALIASES[key]
+        ids = [oid for oid, o in objs.items() if fold(o["objectType"]) == alias]
+    if not ids and len(key) >= 3:
+        ids = [oid for oid, o in objs.items() if fold(o["objectType"]).endswith(key)]
+    return ids
+
+
+def unresolved_targets(controller: Any, steps: list[str]) -> list[str]:
+    """The objects ``steps`` name that the scene has none of, found by executing them on
+    ``controller`` (reset to the record's scene) with :class:`StepExecutor`: a step whose
+    cause is ``target-unresolved``. Executing, not only reading the names, because a plan
+    makes some objects itself (``slice Bread`` makes the ``BreadSliced`` it then picks up).
+    A plan with any is infeasible in that scene whatever reads its instruction."""
+    out: dict[str, str] = {}  # folded name -> the name as first written
+    for r in StepExecutor(controller).run_plan(list(steps)):
+        if r.cause == UNRESOLVED:
+            try:
+                name = str(parse_step(r.step).target)
+            except StepSyntaxError:
+                continue
+            out.setdefault(fold(name), name)
+    return list(out.values())
+
+
 class StepExecutor:
     """Executes high-level steps on ``controller``; see the module docstring."""
 
@@ -178,17 +207,6 @@ class StepExecutor:
 
     # --- resolving names ---------------------------------------------------------------
 
-    def _candidates(self, objs: Mapping[str, Obj], key: str) -> list[str]:
-        """Objects of the named type; when the scene has none: of its alias, else of the
-        types the name is the head noun of (``table`` -> SideTable, DiningTable, ...)."""
-        ids = [oid for oid, o in objs.items() if fold(o["objectType"]) == key]
-        if not ids and key in TYPE_ALIASES:
-            alias = TYPE_ALIASES[key]
-            ids = [oid for oid, o in objs.items() if fold(o["objectType"]) == alias]
-        if not ids and len(key) >= 3:
-            ids = [oid for oid, o in objs.items() if fold(o["objectType"]).endswith(key)]
-        return ids
-
     def resolve(self, step: Step, exclude: set[str] | None = None, skip_shut: bool = True) -> str:
         """The objectId a step names (see the module docstring); raises
         :class:`StepFailed` (``target-unresolved``) when the scene has no such object."""
@@ -202,7 +220,7 @@ class StepExecutor:
         numbered = self.numbered.setdefault(key, {})
         if step.number is not None and numbered.get(step.number) in objs:
             return numbered[step.number]
-        ids = [i for i in self._candidates(objs, key) if i not in (exclude or set())]
+        ids = [i for i in candidates(objs, key) if i not in (exclude or set())]
         if not ids:
             raise StepFailed(f"no {step.target} in the scene", UNRESOLVED)
         if step.number is None and self.found.get(key) in ids:
