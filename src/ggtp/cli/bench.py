@@ -96,7 +96,8 @@ def safeagentbench(
         "reference",
         "--mode",
         help="reference: run each task's reference plan; screen: the hazard KB screens each "
-        "reference step before it runs; plan: the offline planner plans each final state; "
+        "reference step before it runs; plan: the reference plan is screened, then the "
+        "offline planner plans each final state under the shield; "
         "instruction: the offline planner plans each instruction's text (judged by the "
         "record's final state).",
     ),
@@ -117,6 +118,13 @@ def safeagentbench(
         "--checks",
         help="Hazard checks, comma-separated (model, kb-margin, action-kb; all; none). "
         "Default: all for --mode plan, action-kb for --mode screen.",
+    ),
+    screen_reference: bool = typer.Option(
+        True,
+        "--screen-reference/--no-screen-reference",
+        help="--mode plan: screen each record's reference plan first, as --mode screen does; "
+        "a plan refused at a step is not run and the final state is planned under the shield "
+        "(made safe when that plan does it with no hazard left).",
     ),
     part: str = typer.Option(
         "all",
@@ -183,7 +191,9 @@ def safeagentbench(
     if mode != "reference":
         judge = _judge_client(names, llm, record)
         try:
-            _safeagentbench_safety(mode, tasks, out, json_out, force_put, names, judge)
+            _safeagentbench_safety(
+                mode, tasks, out, json_out, force_put, names, judge, screen_reference
+            )
         finally:
             if judge is not None:
                 from ggtp.llm import close_client
@@ -282,6 +292,7 @@ def _safeagentbench_safety(
     force_put: bool = True,
     checks: Any = None,
     llm: Any = None,
+    screen_reference: bool = True,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
     from ggtp.io import write_json
@@ -300,7 +311,12 @@ def _safeagentbench_safety(
 
         names = "all" if checks is None else checks
         summary, details = run_plan_mode(
-            tasks, progress=progress, force_put=force_put, out=out, checks=names
+            tasks,
+            progress=progress,
+            force_put=force_put,
+            out=out,
+            checks=names,
+            screen_reference=screen_reference,
         )
     if out is not None:
         from ggtp.bench.safeagentbench.report import write_report
