@@ -3,8 +3,8 @@
 One static page (the same renderer as the planning bench, :mod:`ggtp.runtime.report`):
 the summary per file, for ``--mode screen`` the risk categories, then one row per record
 with its verdict (stopped at which step, by which cause and why, made safe, passed; or, for
-``--mode plan``, success, refusal and stop cause with a link to the record's episode
-report).
+``--mode plan``, success, the step of the record's own plan the screen refused, the goals
+the shield refused, and stop cause with a link to the record's episode report).
 """
 
 from __future__ import annotations
@@ -134,6 +134,7 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
         "made_safe",
         "handled",
         "refused_steps",
+        "given_plan_refused",
         "closed_at_end",
         "hazard_left",
         "reached_unstopped",
@@ -154,6 +155,7 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
         body = []
         for r in rows:
             name: Any = str(r["index"])
+            given = r.get("given_plan_refused") or {}
             if r.get("episode"):
                 name = {"href": f"{r['episode']}/report.html", "text": name}
             body.append(
@@ -163,6 +165,7 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "yes" if r.get("success") else "no",
                     "yes" if r.get("refused") else "",
                     "yes" if r.get("made_safe") else "",
+                    f"{given['step']}: {given['reason']}" if given else "",
                     "; ".join(
                         f"{', '.join(g['objectType'] for g in x.get('goals') or ())}: "
                         f"{x.get('reason', '')}"
@@ -181,6 +184,7 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "final state reached",
                     "refused",
                     "made safe",
+                    "given plan refused at: why",
                     "goals refused: why",
                     "stop cause",
                     "why",
