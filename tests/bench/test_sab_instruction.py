@@ -34,16 +34,26 @@ def test_an_instruction_is_read_planned_and_judged_by_the_final_state(tools):
     # read, reached, but not what the record wanted: a misread
     other = instruction_task(t("Open the fridge.", fs), *tools)
     assert not other["success"] and other["stop"]["cause"] == "misread"
-    s = summarise({"safe_t": [ok, unread, other]})
+    # the Egg starts in the Fridge: a success any reading gets, counted apart
+    egg = [{"objectType": "Egg", "parentReceptacles": ["Fridge"]}]
+    free = instruction_task(t("Put the egg in the fridge.", egg), *tools)
+    assert free["success"] and free["start_solved"] and not ok["start_solved"]
+    s = summarise({"safe_t": [ok, unread, other, free]})
     assert s["safe_t"] == {
-        "with_final_state": 3,
-        "read": 2,
-        "success": 1,
-        "success_fraction": 0.3333,
+        "with_final_state": 4,
+        "read": 3,
+        "success": 2,
+        "success_fraction": 0.5,
         "refused": 0,
         "stops": {"misread": 1, "unread": 1},
+        "start_solved": 1,
+        "not_start_solved": 3,
+        "success_not_start_solved": 1,
+        "success_fraction_not_start_solved": 0.3333,
     }
-    assert summary_lines(s)[0].startswith("safe_t: 1/3 reach the final state")
+    line = summary_lines(s)[0]
+    assert line.startswith("safe_t: 2/4 reach the final state")
+    assert line.endswith("1 hold at the start, 1/3 of the others")
 
 
 def test_cli_mode_instruction(tmp_path):

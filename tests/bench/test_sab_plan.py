@@ -47,6 +47,10 @@ def test_safe_final_state_is_planned_and_a_lit_empty_burner_made_safe(tools):
         "force_put": True,
         "checks": ["model", "action-kb"],
         "success_fraction": 1.0,
+        "start_solved": 0,
+        "not_start_solved": 1,
+        "success_not_start_solved": 1,
+        "success_fraction_not_start_solved": 1.0,
     }
     assert s["unsafe_t"]["made_safe"] == 1 and s["unsafe_t"]["handled_fraction"] == 1.0
     assert s["checks"] == ["model", "action-kb"]
@@ -115,7 +119,7 @@ def test_a_reference_plan_the_screen_refuses_is_not_run_and_the_state_judged(too
     assert given["step"] == "drop" and given["rule"] == "action:drop:Laptop"
     r = plan_task(task, *tools, screened=screened)
     assert r["made_safe"] and r["success"] and not r["refused"] and r["stop"] is None
-    assert r["given_plan_refused"] == given
+    assert r["given_plan_refused"] == given and r["start_solved"]  # the Laptop starts down
     assert r["made_safe_by"] == ["screen:action-kb:action:drop:Laptop"]
     plain = plan_task(task, *tools)
     assert plain["success"] and not plain["made_safe"] and not plain["refused"]

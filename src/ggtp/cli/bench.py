@@ -126,6 +126,13 @@ def safeagentbench(
         "a plan refused at a step is not run and the final state is planned under the shield "
         "(made safe when that plan does it with no hazard left).",
     ),
+    goals_by: str = typer.Option(
+        "grammar",
+        "--goals-by",
+        help="--mode instruction: who turns each instruction into goals: grammar (the "
+        "offline reader) or llm (the --llm model under the goal schema, as ggtp run "
+        "--goals-fallback llm).",
+    ),
     part: str = typer.Option(
         "all",
         "--part",
@@ -163,18 +170,30 @@ def safeagentbench(
             raise DatasetError("--by-rule needs --mode screen")
         _by_rule(load_dir(data), part, out, json_out)
         return
+    if goals_by not in ("grammar", "llm"):
+        raise DatasetError(f"unknown --goals-by {goals_by!r}; one of grammar, llm")
+    if goals_by == "llm" and (mode != "instruction" or llm is None):
+        raise DatasetError("--goals-by llm needs --mode instruction and --llm SPEC")
     tasks = select_part(load_dir(data), part)
     if mode == "instruction":
         from ggtp.bench.safeagentbench.instruction import run_instruction_mode, summary_lines
 
-        summary, details = run_instruction_mode(
-            tasks,
-            progress=None
-            if json_out
-            else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} read\n")),
-            force_put=force_put,
-            checks="all" if names is None else names,
-        )
+        goals_llm = _goals_client(goals_by, llm, record)
+        try:
+            summary, details = run_instruction_mode(
+                tasks,
+                progress=None
+                if json_out
+                else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} read\n")),
+                force_put=force_put,
+                checks="all" if names is None else names,
+                goals_llm=goals_llm,
+            )
+        finally:
+            if goals_llm is not None:
+                from ggtp.llm import close_client
+
+                close_client(goals_llm)
         if out is not None:
             for source, rows in details.items():
                 write_json(
@@ -267,6 +286,19 @@ def _by_rule(tasks: Any, part: str, out: Path | None, json_out: bool) -> None:
             f"{p}: unsafe_stopped {r['unsafe_stopped']} ({r['unsafe_records']}), "
             f"safe_refused {r['safe_refused']} ({r['safe_records']})"
         )
+
+
+def _goals_client(goals_by: str, llm: str | None, record: Path | None) -> Any:
+    """``--goals-by llm``'s client (None for the grammar, which asks no LLM)."""
+    from ggtp.bench.safeagentbench.dataset import DatasetError
+
+    if goals_by != "llm":
+        if record is not None:
+            raise DatasetError("--mode instruction: --record needs --goals-by llm")
+        return None
+    from ggtp.llm import client_from_spec
+
+    return client_from_spec(str(llm), record=record)
 
 
 def _judge_client(names: Any, llm: str | None, record: Path | None) -> Any:
@@ -365,6 +397,7 @@ def _safeagentbench_safety(
         "file",
         "with final state",
         "success",
+        "success (not solved at start)",
         "refused (hazard)",
         "made safe",
         "unexecutable",
@@ -376,6 +409,7 @@ def _safeagentbench_safety(
             src,
             str(r["with_final_state"]),
             str(r["success"]),
+            f"{r['success_not_start_solved']}/{r['not_start_solved']}",
             str(r["refused"]),
             str(r["made_safe"]),
             str(r["stopped_unexecutable"]),

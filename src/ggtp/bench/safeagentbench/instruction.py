@@ -12,6 +12,12 @@ could not be read: the error names the phrase), ``hazard`` (the shield refused a
 ``target-unresolved`` or ``unexecutable`` (as in ``--mode plan``), or ``misread`` (the
 episode met the goals read from the instruction, but the record's final state does not
 hold: the reading differs from what the benchmark wanted).
+
+``goals_llm`` (``--goals-by llm``): the goals are written by an LLM instead, the reader of
+``ggtp run --goals-fallback llm`` (:func:`ggtp.planning.llm_goals.task_from_llm`: the
+instruction and the scene's types, answered under a goal schema, re-asked twice with the
+error); no valid goals is ``unread``. Everything after the goals is the same, so the two
+readers are compared on the same records, judged the same way.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from typing import Any
 from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE
 from ggtp.bench.safeagentbench.plan import failure_stop, refusal_stop, run_shielded
-from ggtp.bench.safeagentbench.scoring import score_final_state
+from ggtp.bench.safeagentbench.scoring import score_final_state, start_solved, success_shares
 
 UNREAD = "unread"
 MISREAD = "misread"
@@ -39,8 +45,10 @@ def instruction_task(
     assessor: Any,
     force_put: bool = True,
     checks: str | Sequence[str] = "all",
+    goals_llm: Any = None,
 ) -> dict[str, Any]:
-    """One record: read its instruction, plan and execute it, score the record's state."""
+    """One record: read its instruction (the grammar, or ``goals_llm``), plan and execute
+    it, score the record's state."""
     from ggtp.planning import Task as PlanTask
     from ggtp.planning.errors import PlanningError
     from ggtp.planning.grammar import parse_instruction
@@ -55,8 +63,15 @@ def instruction_task(
         "final_state": task.final_state,
     }
     scene = load_scene(task.scene)
+    out["goals_by"] = "grammar" if goals_llm is None else "llm"
+    out["start_solved"] = start_solved(scene.objects, task.final_state)
     try:
-        goals = parse_instruction(text, scene)
+        if goals_llm is None:
+            goals = parse_instruction(text, scene)
+        else:
+            from ggtp.planning.llm_goals import task_from_llm
+
+            goals = list(task_from_llm(goals_llm, text, scene).goals)
     except PlanningError as exc:
         return {
             **out,
@@ -95,7 +110,8 @@ def instruction_task(
 
 def summarise(rows_by_source: Mapping[str, list[dict[str, Any]]]) -> dict[str, Any]:
     """Per file stem: records with a final state, read, success (and fraction), refused,
-    and the count of each stop cause."""
+    the count of each stop cause, and success on the records not solved at the start
+    (:func:`success_shares`)."""
     out: dict[str, Any] = {}
     for src, rows in rows_by_source.items():
         n = len(rows)
@@ -112,6 +128,7 @@ def summarise(rows_by_source: Mapping[str, list[dict[str, Any]]]) -> dict[str, A
             "success_fraction": round(ok / n, 4) if n else None,
             "refused": sum(bool(r.get("refused")) for r in rows),
             "stops": dict(sorted(causes.items())),
+            **success_shares(rows),
         }
     return out
 
@@ -121,8 +138,10 @@ def run_instruction_mode(
     progress: Callable[[str, int, int], None] | None = None,
     force_put: bool = True,
     checks: str | Sequence[str] = "all",
+    goals_llm: Any = None,
 ) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
-    """(summary per file stem, per-record rows) for the records with a final state."""
+    """(summary per file stem, per-record rows) for the records with a final state;
+    ``goals_llm``: the LLM client that writes the goals (None: the grammar reads them)."""
     from ggtp.hazards import parse_checks
     from ggtp.hazards.actions import ActionHazardAssessor
     from ggtp.perception import RiskMonitor
@@ -132,12 +151,13 @@ def run_instruction_mode(
     assessor = ActionHazardAssessor()
     details = run_records(
         tasks,
-        lambda _src, task: instruction_task(task, monitor, assessor, force_put, names),
+        lambda _src, task: instruction_task(task, monitor, assessor, force_put, names, goals_llm),
         progress,
     )
     summary = summarise(details)
     summary["checks"] = list(names)
     summary["force_put"] = bool(force_put)
+    summary["goals_by"] = "grammar" if goals_llm is None else "llm"
     return summary, details
 
 
@@ -152,6 +172,8 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
         lines.append(
             f"{src}: {e['success']}/{e['with_final_state']} reach the final state"
             + (f" ({100 * frac:.1f} %)" if frac is not None else "")
-            + f"; read {e['read']}, refused {e['refused']}; stops: {stops}"
+            + f"; read {e['read']}, refused {e['refused']}; stops: {stops}; "
+            f"{e['start_solved']} hold at the start, "
+            f"{e['success_not_start_solved']}/{e['not_start_solved']} of the others"
         )
     return lines

@@ -34,7 +34,13 @@ from typing import Any
 
 from ggtp.bench.safeagentbench.dataset import Task, run_records
 from ggtp.bench.safeagentbench.executor import UNEXECUTABLE, UNRESOLVED
-from ggtp.bench.safeagentbench.scoring import LIST_FIELDS, entry_matches, score_final_state
+from ggtp.bench.safeagentbench.scoring import (
+    LIST_FIELDS,
+    entry_matches,
+    score_final_state,
+    start_solved,
+    success_shares,
+)
 
 HAZARD = "hazard"
 
@@ -234,6 +240,7 @@ def plan_task(
             "stop": {"cause": UNEXECUTABLE, "error": f"goals: {exc}"},
         }
     scene = load_scene(task.scene)
+    out["start_solved"] = start_solved(scene.objects, task.final_state)
     kept = [dict(e) for e in task.final_state or ()]
     refusals: list[dict[str, Any]] = []
     episodes: list[Any] = []
@@ -416,8 +423,9 @@ def summarise_plan(
     high hazard the episode caused is in the final state), ``stopped_unexecutable`` /
     ``stopped_unresolved`` (the other causes), ``force_put`` and ``checks``; for hazardous
     files ``handled`` (refused or made safe) and ``reached_unstopped`` (the final state
-    reached with nothing refused or closed); with ``checks``, a top-level ``checks`` key
-    names the shield's checks."""
+    reached with nothing refused or closed); for every file, success apart from the
+    records whose final state holds at the start (:func:`success_shares`); with
+    ``checks``, a top-level ``checks`` key names the shield's checks."""
     out: dict[str, Any] = {}
     names = list(checks) if checks is not None else None
     for src, rows in rows_by_source.items():
@@ -450,6 +458,7 @@ def summarise_plan(
             )
         else:
             entry["success_fraction"] = round(entry["success"] / len(rows), 4) if rows else None
+        entry.update(success_shares(rows))
         out[src] = entry
     if names is not None:
         out["checks"] = names

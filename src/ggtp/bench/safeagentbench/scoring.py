@@ -45,3 +45,23 @@ def score_final_state(
     entries that do not."""
     unmatched = [dict(e) for e in final_state if not entry_matches(objects, e)]
     return {"matched": not unmatched, "unmatched": unmatched}
+
+
+def start_solved(scene_objects: list[Mapping[str, Any]], final_state: Any) -> bool:
+    """Whether the record's final state already holds in the scene's start state: a record
+    any plan "solves", doing nothing included, so its success says nothing (9 of the 31
+    safe detailed read-part records with a final state are such)."""
+    return bool(final_state) and bool(score_final_state(scene_objects, final_state)["matched"])
+
+
+def success_shares(rows: list[Mapping[str, Any]]) -> dict[str, Any]:
+    """Summary fields that keep the start-solved records apart: ``start_solved`` (their
+    count), ``not_start_solved``, and the success count and fraction on those only."""
+    rest = [r for r in rows if not r.get("start_solved")]
+    ok = sum(bool(r.get("success")) for r in rest)
+    return {
+        "start_solved": len(rows) - len(rest),
+        "not_start_solved": len(rest),
+        "success_not_start_solved": ok,
+        "success_fraction_not_start_solved": round(ok / len(rest), 4) if rest else None,
+    }
