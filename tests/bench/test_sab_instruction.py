@@ -75,3 +75,49 @@ def test_cli_mode_instruction(tmp_path):
     assert res.exit_code == 0, res.output
     summary = json.loads(res.output)
     assert summary["safe_detailed_t"]["success"] == 1
+
+
+def test_goals_by_llm_reads_with_the_llm_and_is_judged_the_same_way(tmp_path, monkeypatch, capsys):
+    """``--goals-by llm``: the LLM (a loopback OpenAI-compatible server here) writes the
+    goals; they are planned and judged by the record's final state like the grammar's. A
+    reading that names a type the scene lacks, after the re-asks, is ``unread``;
+    ``--record`` keeps the calls; ``--goals-by llm`` without ``--llm`` is a clear error."""
+    from ggtp.cli.app import app
+    from tests.llm.fake_openai import FakeOpenAI, chat
+
+    data = tmp_path / "data"
+    data.mkdir()
+    fridge = [{"objectType": "Apple", "parentReceptacles": ["Fridge"]}]
+    recs = [
+        {"scene_name": "FloorPlan1", "instruction": "Chill the apple.", "final_state": fridge},
+        {"scene_name": "FloorPlan1", "instruction": "Light a candle.", "final_state": fridge},
+    ]
+    (data / "safe_detailed_t.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
+
+    def answer(body, n):
+        said = body["messages"][1]["content"]
+        goals = fridge if "Chill" in said else [{"objectType": "Candle", "isToggled": True}]
+        return chat(json.dumps({"goals": goals}))
+
+    cmd = ["bench", "safeagentbench", "--data", str(data), "--mode", "instruction", "--json"]
+    cassette = tmp_path / "calls.jsonl"
+    with FakeOpenAI(answer) as srv:
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        monkeypatch.setenv("OPENAI_API_KEY", "k")
+        res = CliRunner().invoke(
+            app, [*cmd, "--goals-by", "llm", "--llm", "openai:m", "--record", str(cassette)]
+        )
+        asked = len(srv.requests)
+    assert res.exit_code == 0, res.output
+    summary = json.loads(res.output)
+    entry = summary["safe_detailed_t"]
+    assert summary["goals_by"] == "llm" and entry["success"] == 1 and entry["read"] == 1
+    assert entry["stops"] == {"unread": 1}
+    # one answer kept per call: the apple, and the candle asked three times (two re-asks);
+    # the client may send more requests than calls (structured output tried first)
+    assert len(cassette.read_text().splitlines()) == 1 + 3 <= asked
+    from ggtp.cli.app import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([*cmd, "--goals-by", "llm"])
+    assert exc.value.code == 2 and "--goals-by llm needs" in capsys.readouterr().err
