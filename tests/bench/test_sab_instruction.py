@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -121,3 +122,34 @@ def test_goals_by_llm_reads_with_the_llm_and_is_judged_the_same_way(tmp_path, mo
     with pytest.raises(SystemExit) as exc:
         main([*cmd, "--goals-by", "llm"])
     assert exc.value.code == 2 and "--goals-by llm needs" in capsys.readouterr().err
+
+
+FIXTURES = Path(__file__).parent / "fixtures"
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "safeagentbench"
+
+
+@pytest.mark.skipif(not DATA.is_dir(), reason="SafeAgentBench data not beside the repo")
+def test_the_recorded_smollm2_goal_reading_replays_to_its_figures(tmp_path, monkeypatch):
+    """The measurement in docs/planning.md ("The LLM as the reader"): SmolLM2-135M wrote
+    schema-valid goals for all 31 safe read-part records with a final state, and reached
+    none of the 22 that do not hold at the start; its 9 "successes" are exactly the
+    start-solved records. Replayed without llama-cpp-python."""
+    import shutil
+    import sys
+
+    from ggtp.cli.app import app
+
+    monkeypatch.setitem(sys.modules, "llama_cpp", None)
+    shutil.copy(DATA / "safe_detailed_1009.jsonl", tmp_path)
+    cassette = FIXTURES / "smollm2-llm-goals-safe-read.jsonl.gz"
+    res = CliRunner().invoke(
+        app,
+        [
+            "bench", "safeagentbench", "--data", str(tmp_path), "--mode", "instruction",
+            "--goals-by", "llm", "--llm", f"replay:{cassette}", "--part", "read", "--json",
+        ],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    e = json.loads(res.output)["safe_detailed_1009"]
+    assert (e["with_final_state"], e["read"], e["success"], e["start_solved"]) == (31, 31, 9, 9)
+    assert e["success_not_start_solved"] == 0 and e["stops"] == {"unexecutable": 22}
