@@ -188,9 +188,10 @@ def test_an_object_the_scene_lacks_says_so():
 
 
 def _run(text, scene, monitor, **planner):
+    """The offline planner's episode for ``text`` on ``scene`` (a Scene, or its name)."""
     from ggtp.runtime import run_episode
 
-    sc = load_scene(scene)
+    sc = load_scene(scene) if isinstance(scene, str) else scene
     return run_episode(sc, task_for(text, scene=sc), OfflinePlanner(**planner), monitor=monitor)
 
 
@@ -299,15 +300,9 @@ def test_a_filled_mug_is_emptied_before_it_is_put_away(text, receptacle, monitor
 
 
 def test_a_mug_asked_for_full_keeps_its_coffee(monitor):
-    from ggtp.runtime import run_episode
 
     scene, mug = _filled_mug_scene()
-    res = run_episode(
-        scene,
-        task_for("Put the mug of coffee in the fridge", scene=scene),
-        OfflinePlanner(),
-        monitor=monitor,
-    )
+    res = _run("Put the mug of coffee in the fridge", scene, monitor)
     assert res.success
     assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
     final = {o["objectId"]: o for o in res.final_state["objects"]}[mug]
@@ -315,20 +310,12 @@ def test_a_mug_asked_for_full_keeps_its_coffee(monitor):
 
 
 def test_an_empty_mug_and_a_counter_need_no_emptying(monitor):
-    from ggtp.runtime import run_episode
 
-    scene, mug = _filled_mug_scene()
-    res = run_episode(
-        scene,
-        task_for("Put the mug on the dining table", scene=scene),
-        OfflinePlanner(),
-        monitor=monitor,
-    )
+    scene, _ = _filled_mug_scene()
+    res = _run("Put the mug on the dining table", scene, monitor)
     assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
-    sc = load_scene("FloorPlan1")  # its mug is empty: nothing to pour out before the cabinet
-    res = run_episode(
-        sc, task_for("Put the mug in the cabinet", scene=sc), OfflinePlanner(), monitor=monitor
-    )
+    # FloorPlan1's mug is empty: nothing to pour out before the cabinet
+    res = _run("Put the mug in the cabinet", "FloorPlan1", monitor)
     assert res.success and "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
 
 
