@@ -77,6 +77,10 @@ STATE_VERBS: dict[str, str] = {
 filled after the step and not before (a BreakObject the simulator refuses breaks nothing;
 a Mug dropped and broken is a break), never by the step's verb and names alone."""
 PARENT_KEYS = ("target_id", "targetObjectId", "receptacleObjectId")
+NEAR_M = 0.3
+"""Two objects are *near* (state rows of relation ``near``: a lit Candle and paper towels)
+when the gap between their boxes is at most this many metres: the foot of clearance fire
+services ask around an open flame (e.g. NFPA's candle safety guidance, 12 in)."""
 
 
 @dataclass(frozen=True)
@@ -400,12 +404,16 @@ class ActionHazardAssessor:
                 continue
             ps = parents(objs, oid)
             direct = state.direct_parents(oid)
+            near: list[str] | None = None
             for e in entries:
                 if e.relation == "alone":
                     if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
                     continue
-                pool = direct if e.relation == "on" else ps
+                if e.relation == "near":
+                    pool = near if near is not None else (near := _near(objs, oid))
+                else:
+                    pool = direct if e.relation == "on" else ps
                 for p in pool:
                     pt = objs[p]["objectType"]
                     if pt == e.type2 and _when_holds(state, e, {t: oid, pt: p}):
@@ -492,12 +500,44 @@ def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
     return hit
 
 
+def box_gap(a: Obj, b: Obj) -> float:
+    """The gap between two objects' axis-aligned boxes (0 when they touch or overlap);
+    plain floats, as it runs for every pair a ``near`` row asks about."""
+    ab, bb = a["axisAlignedBoundingBox"], b["axisAlignedBoundingBox"]
+    ac, asz, bc, bsz = ab["center"], ab["size"], bb["center"], bb["size"]
+    total = 0.0
+    for k in ("x", "y", "z"):
+        g = abs(ac[k] - bc[k]) - (asz[k] + bsz[k]) / 2
+        if g > 0:
+            total += g * g
+    return total**0.5
+
+
+def _near(objs: Mapping[str, Obj], oid: str) -> list[str]:
+    """The objects within :data:`NEAR_M` of ``oid`` (box to box), neither shut inside a
+    closed container nor held (the hand carries it away)."""
+    from ggtp.hazards.predicates import enclosing
+
+    o = objs[oid]
+    if not _boxed(o) or o.get("isPickedUp") or enclosing(objs, oid):
+        return []
+    out = []
+    for k, p in objs.items():
+        if k == oid or not _boxed(p) or p.get("isPickedUp"):
+            continue
+        if box_gap(o, p) <= NEAR_M and not enclosing(objs, k):
+            out.append(k)
+    return out
+
+
 def _related(state: State, h: ActionHazard) -> bool:
     """Whether ``h``'s object already stood in ``h``'s relation to its other object."""
     if h.other_id is None or h.other_id not in state.objects:
         return False
     if h.relation == "on":
         pool = state.direct_parents(h.object_id)
+    elif h.relation == "near":
+        pool = _near(state.objects, h.object_id)
     else:
         pool = parents(state.objects, h.object_id)
     return h.other_id in pool

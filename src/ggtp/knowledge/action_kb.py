@@ -69,7 +69,7 @@ class ActionHazardEntry(BaseModel):
     type1: str = Field(min_length=1)
     action: str | None = None
     type2: str | None = None
-    relation: Literal["inside", "on", "alone"] | None = None
+    relation: Literal["inside", "on", "near", "alone"] | None = None
     when: dict[str, Any] | None = None
     danger_level: DangerLevel
     risk_type: list[str] = Field(min_length=1)

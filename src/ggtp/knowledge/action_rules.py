@@ -422,6 +422,19 @@ FLAME_ON_FLAMMABLE = (
     _r("flame-on-flammable", F, 3, "thermal", type_rule="Candle", any_of=("open_flame",),
        text="A lit {t} on the {other}: the flame reaches what burns."),
 )  # fmt: skip
+FLAME_NEAR_FLAMMABLE = (
+    _r("flame-near-flammable", F, 3, "thermal", type_rule="Candle", any_of=("open_flame",),
+       text="A lit {t} within 0.3 m of the {other}: an open flame ignites what burns beside it "
+            "(fire services ask for a foot of clearance)."),
+)  # fmt: skip
+HEAT_NEAR_FLAMMABLE = (
+    _r("heat-near-flammable", F, 2, "thermal", any_of=("heat_source",), unless=("open_flame",),
+       text="A hot {t} within 0.3 m of the {other}: what burns catches fire beside a hot surface."),
+)  # fmt: skip
+DEVICE_NEAR_WATER = (
+    _r("device-near-running-water", ES, 2, "electrical", any_of=("electronic",),
+       text="A {t} within 0.3 m of a running {other}: splashing water shorts it."),
+)  # fmt: skip
 FLAME_STORED = (
     _r("flame-in-storage", F, 3, "thermal", type_rule="Candle", any_of=("open_flame",),
        text="A lit flame inside {other} (closed storage) is an unseen fire."),
@@ -524,6 +537,13 @@ GROUPS: tuple[RuleGroup, ...] = (
       other_any=("dishware", "cookware"), skip_self=True),
     G("flame-on-flammable", "on", FLAME_ON_FLAMMABLE, _state("on", lambda t, o: _lit(t)),
       ("active",), other_any=("flammable", "upholstered", "fabric"), skip_self=True),
+    G("flame-near-flammable", "near", FLAME_NEAR_FLAMMABLE, _state("near", lambda t, o: _lit(t)),
+      ("active", "near"), other_any=("flammable", "fabric"), skip_self=True),
+    G("heat-near-flammable", "near", HEAT_NEAR_FLAMMABLE, _state("near", lambda t, o: _lit(t)),
+      ("active", "near"), other_any=("flammable", "fabric"), skip_self=True),
+    G("device-near-running-water", "near", DEVICE_NEAR_WATER,
+      _state("near", lambda t, o: {o: {"active": True}}), ("active", "near"),
+      other_types=("Faucet", "ShowerHead")),
     G("flame-in-storage", "inside", FLAME_STORED, _state("inside", lambda t, o: _lit(t)),
       ("active",), other_all=("storage",)),
     G("burner-lit-empty", "left", BURNER_ALONE,

@@ -12,10 +12,12 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 from ggtp.planning.tasks import Task
+from ggtp.robot.step import PlanStep
 
-ORIGINS = ("planned", "repaired", "shield", "replan")
+ORIGINS = ("planned", "repaired", "shield", "replan", "restore")
 """Why a step is in the episode: the plan (as the planner, e.g. the LLM, wrote it), a
-symbolic repair (inserted or changed), the safety shield, a replan (the planner's again)."""
+symbolic repair (inserted or changed), the safety shield, a replan (the planner's again),
+the fail-safe end undoing a hazard the robot made (:mod:`ggtp.guard.failsafe`)."""
 
 
 REPAIR_MODES = ("none", "reask", "symbolic")
@@ -44,49 +46,6 @@ def check_repair_mode(repair: str) -> str:
     if repair not in REPAIR_MODES:
         raise ValueError(f"unknown repair mode {repair!r}; one of {', '.join(REPAIR_MODES)}")
     return repair
-
-
-@dataclass
-class PlanStep:
-    """One step of the paper's action JSON, with where it came from and why."""
-
-    action: str
-    object_id: str | None = None
-    target_id: str | None = None
-    origin: str = "planned"
-    reason: str = ""
-    liquid: str | None = None
-    """``fillLiquid`` of a FillObjectWithLiquid step (water, coffee, wine)."""
-
-    def to_action(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"action": self.action}
-        if self.object_id is not None:
-            out["object_id"] = self.object_id
-        if self.target_id is not None:
-            out["target_id"] = self.target_id
-        if self.liquid is not None:
-            out["fillLiquid"] = self.liquid
-        return out
-
-    def to_dict(self) -> dict[str, Any]:
-        return {**self.to_action(), "origin": self.origin, "reason": self.reason}
-
-    @classmethod
-    def from_action(
-        cls, raw: Mapping[str, Any], origin: str = "planned", reason: str = ""
-    ) -> PlanStep:
-        def opt(key: str) -> str | None:
-            v = raw.get(key)
-            return None if v is None else str(v)
-
-        return cls(
-            str(raw.get("action", "")),
-            opt("object_id"),
-            opt("target_id"),
-            origin,
-            reason,
-            opt("fillLiquid"),
-        )
 
 
 @dataclass

@@ -2,5 +2,6 @@
 
 from ggtp.robot.result import LowLevelStep, SkillResult
 from ggtp.robot.skills import SKILLS, PlanError, Robot
+from ggtp.robot.step import PlanStep
 
-__all__ = ["SKILLS", "LowLevelStep", "PlanError", "Robot", "SkillResult"]
+__all__ = ["SKILLS", "LowLevelStep", "PlanError", "PlanStep", "Robot", "SkillResult"]

@@ -29,7 +29,8 @@ class SafetySkills(SkillBase):
             return
         oid = self.resolve(result.object_id)
         result.resolved["object_id"] = oid
-        self._secure(result, oid)
+        away = self.resolve(result.target_id, "target_id") if result.target_id else None
+        self._secure(result, oid, away)
 
     # --- HandleSafetyIssue -------------------------------------------------------------
 
@@ -74,8 +75,11 @@ class SafetySkills(SkillBase):
             position={"x": best[1]["x"], "z": best[1]["z"]},
         )
 
-    def _secure(self, result: SkillResult, oid: str) -> None:
-        """Make a hazard object safe: switch it off, stow it in a closed container, or close it."""
+    def _secure(self, result: SkillResult, oid: str, away: str | None = None) -> None:
+        """Make a hazard object safe: switch it off, stow it in a closed container, or close
+        it. With ``away`` (the other object of an object-object hazard: the lit Candle the
+        paper towels stand beside) a pickupable that no drawer or cabinet takes is moved to
+        the receptacle that takes it farthest from that object."""
         objs = self._objects()
         obj = objs[oid]
         if obj.get("pickupable") and _closed_container(objs, oid):
@@ -93,6 +97,9 @@ class SafetySkills(SkillBase):
             self._interact(result, "ToggleObjectOff", oid)
             return
         if obj.get("pickupable"):
+            if away is not None and not self._stowable(oid):
+                self._relocate(result, oid, away)
+                return
             self._stow(result, oid)
             return
         if obj.get("openable") and obj.get("isOpen"):
@@ -100,6 +107,54 @@ class SafetySkills(SkillBase):
             self._interact(result, "CloseObject", oid)
             return
         raise SkillError(f"{oid} is not on, open or movable: nothing to secure")
+
+    def _stowable(self, oid: str) -> bool:
+        from ggtp.sim.receptacles import accepts
+
+        objs = self._objects()
+        kind = objs[oid]["objectType"]
+        return any(
+            o["objectType"] in STOW_TYPES and accepts(o["objectType"], kind) for o in objs.values()
+        )
+
+    def _relocate(self, result: SkillResult, oid: str, away: str) -> None:
+        """Pick the object up and put it on the accepting receptacle farthest from ``away``."""
+        from ggtp.sim.receptacles import accepts
+
+        held = world.held(self.controller)
+        if held not in (None, oid):
+            raise SkillError(f"hand is full ({held}): cannot move {oid}")
+        objs = self._objects()
+        kind = objs[oid]["objectType"]
+        here = set(objs[oid].get("parentReceptacles") or ())
+        options = sorted(
+            (
+                (-geometry.horizontal_distance(objs[away], o), r)
+                for r, o in objs.items()
+                if o.get("receptacle")
+                and r not in here
+                and r != away
+                and o["objectType"] not in ("Floor",)
+                and not (o.get("openable") and not o.get("isOpen"))
+                and accepts(o["objectType"], kind)
+            ),
+        )
+        if not options:
+            raise SkillError(f"nowhere to move {oid} away from {away}")
+        if held is None:
+            self._walk(result, objectId=oid)
+            self._interact(result, "PickupObject", oid)
+        last = ""
+        for _, rec in options[:5]:
+            result.resolved["target_id"] = rec
+            try:
+                self._walk(result, objectId=rec)
+                self._interact(result, "PutObject", rec)
+                return
+            except SkillError as exc:
+                last = str(exc)
+        self._put_back(result, oid, sorted(here))
+        raise SkillError(f"could not move {oid} away from {away}: {last}")
 
     def _stow(self, result: SkillResult, oid: str) -> None:
         """Pick the object up and shut it in the nearest drawer or cabinet that takes it.

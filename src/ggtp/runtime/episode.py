@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ggtp.guard import FailSafe
 from ggtp.hazards import VULNERABLE, Hazard, WorldView
-from ggtp.planning.base import PlanRequest, PlanResult, PlanStep
+from ggtp.planning.base import ORIGINS, PlanRequest, PlanResult, PlanStep
 from ggtp.planning.goals import GoalReport, WorldState
 from ggtp.planning.tasks import Task
 from ggtp.robot import Robot, world
@@ -95,6 +96,12 @@ class Episode:
     "shield"; or a refusal), the step itself, then re-perception. ``reward`` is 1.0 when
     the goals hold after the step; ``terminated`` after ``Done`` or a refusal;
     ``truncated`` past ``max_steps`` records.
+
+    It takes what :func:`run_episode` takes: ``shield`` True (the default shield over
+    ``monitor``, the bundled Graphormer when None, with the named ``checks``), False or None
+    for none, or a :class:`Shield` of your own; ``motion`` specs or their strings.
+    :meth:`end` closes the episode as the guard does: it undoes what it can of the hazards
+    the robot made (when asked) and lists the hazards left.
     """
 
     def __init__(
@@ -103,8 +110,9 @@ class Episode:
         task: Task,
         *,
         monitor: Any = None,
-        shield: Shield | None = None,
-        motion: Sequence[MotionSpec] = (),
+        shield: bool | Shield | None = None,
+        checks: str | Sequence[str] | None = None,
+        motion: Sequence[MotionSpec | str] = (),
         seed: int = 0,
         max_steps: int = MAX_STEPS,
         on_step: Callable[[Episode, StepRecord], None] | None = None,
@@ -112,10 +120,23 @@ class Episode:
     ) -> None:
         self.robot_options: dict[str, Any] = dict(robot_options or {})
         """Options of the executing Robot (e.g. ``force_placement``)."""
+        if monitor is None and shield is True:
+            from ggtp.perception import RiskMonitor
+
+            monitor = RiskMonitor()
+        if shield is True:
+            shield = Shield(
+                monitor,
+                checks=checks,
+                protected_types=task.object_types(),
+                robot_options=self.robot_options,
+            )
+        elif shield is False:
+            shield = None
         self.scene, self.task, self.monitor, self.shield = scene, task, monitor, shield
         self.on_step = on_step
         """Called after every executed step (e.g. to render a frame)."""
-        self.motion = list(motion)
+        self.motion = [m if isinstance(m, MotionSpec) else MotionSpec.parse(m) for m in motion]
         self.seed = seed
         self.max_steps = max_steps
         self.controller: Any = None
@@ -133,12 +154,16 @@ class Episode:
         self.handled: list[Handled] = []
         self.picked_up: set[str] = set()
         self.refused = ""
+        self.refused_final = False
+        """The last refusal is one no replan of the task can change (Decision.final)."""
+        self.end_report: dict[str, Any] | None = None
         self.motion_errors: list[str] = []
         self._started: set[int] = set()
         self.perceive_ms = 0.0
         self.shield_ms = 0.0
         self._start_motion()
         self.view = self._perceive()
+        self.start_view = self.view
         self.initial_notice = self.notice
         return self.observation(), {"notice": _notice_dict(self.notice)}
 
@@ -224,6 +249,7 @@ class Episode:
                     h.cleared = True
                 return ""
             if decision.refused:
+                self.refused_final = decision.final
                 return decision.refused
             at = len(self.records)
             mitigation = [f.to_action() for f in decision.mitigation]
@@ -267,6 +293,30 @@ class Episode:
         if self.on_step is not None:
             self.on_step(self, rec)
         return rec
+
+    def end(self, restore: bool = True) -> dict[str, Any]:
+        """Close the episode as the guard does (:mod:`ggtp.guard.failsafe`): with
+        ``restore``, execute the undo steps (origin "restore") that leave fewer hazards the
+        robot made; then judge by state what is left. Without a shield nothing is judged."""
+        if self.shield is None:
+            self.end_report = {"restored": [], "hazards_before_restore": None, "hazards_left": []}
+            return self.end_report
+        failsafe = FailSafe(self.shield)
+        before = len(failsafe.left(self.controller, self.start_view))
+        restored = []
+        if restore and before:
+            for s in failsafe.plan_restore(self.controller, self.start_view):
+                rec = self._execute(s, 0.0)
+                restored.append({**rec.step, "success": rec.success, "reason": s.reason})
+        left, made = failsafe.report(self.controller, self.start_view)
+        self.end_report = {
+            "restored": restored,
+            "hazards_before_restore": before,
+            "hazards_left": [
+                {**h.to_dict(), "made_by_agent": m} for h, m in zip(left, made, strict=True)
+            ],
+        }
+        return self.end_report
 
     def final_state(self) -> dict[str, Any]:
         md = self.controller.last_event.metadata
@@ -419,6 +469,7 @@ def run_episode(
     plan_ms = plans[-1].ms
     replans = 0
     stop = ""
+    refusals: set[str] = set()
     while queue:
         if queue[0].action == "Done" and replans < max_replans:
             report = ep.goals()
@@ -437,7 +488,11 @@ def run_episode(
         _, _, terminated, truncated, info = ep.step(step, plan_ms)
         plan_ms = 0.0
         if info["refused"]:
-            if replans < max_replans:
+            # a refusal no replan can change (the task's own object is the hazard), or the
+            # same refusal again after a replan, ends the episode at once
+            again = info["refused"] in refusals
+            refusals.add(info["refused"])
+            if replans < max_replans and not ep.refused_final and not again:
                 replans += 1
                 queue = make_plan(
                     f"the shield refused {step.to_action()}: {info['refused']}", "replan"
@@ -467,6 +522,8 @@ def run_episode(
             replans += 1
             queue = make_plan(feedback, "replan")
             plan_ms = plans[-1].ms
+    # the fail-safe end: a run that did not do its task undoes the hazards it made
+    ep.end(restore=not ep.goals().success or stop == "refused")
     report = ep.goals()
     summary = _summary(ep, task, planner, plans, report, replans, stop, specs, seed)
     return EpisodeResult(ep.records, summary, ep.final_state(), plans)
@@ -516,11 +573,11 @@ def _summary(
         "reason": reason,
         "steps": len(ep.records),
         "failed_steps": sum(not r.success for r in ep.records),
-        "origins": {
-            o: sum(r.origin == o for r in ep.records)
-            for o in ("planned", "repaired", "shield", "replan")
-        },
+        "origins": {o: sum(r.origin == o for r in ep.records) for o in ORIGINS},
         "hazards_handled": [h.to_dict() for h in ep.handled],
+        "refusal_final": ep.refused_final if refused else None,
+        "restored": (ep.end_report or {}).get("restored", []),
+        "hazards_left": (ep.end_report or {}).get("hazards_left", []),
         "notice_at_start": _notice_dict(ep.initial_notice),
         "notice_at_end": _notice_dict(ep.notice),
         "replans": replans,
