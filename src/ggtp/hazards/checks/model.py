@@ -15,7 +15,6 @@ from ggtp.hazards.predicates import named
 from ggtp.hazards.profiles import VULNERABLE
 from ggtp.hazards.registry import register_check
 
-
 OBJECT_RULE = "object-object"
 """The rule name of a high-risk edge between two objects that a step creates."""
 
