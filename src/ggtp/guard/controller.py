@@ -143,6 +143,8 @@ class GuardedController:
         if name == "Done":
             verdict.decision = "end"
             verdict.end = self.end().to_dict()
+            if verdict.end["restored"]:
+                predicted = None  # the restore moved the world after the look-ahead
         elif hazards:
             decision = None
             if self.on_hazard == "mitigate":
