@@ -7,6 +7,7 @@ import pytest
 from ggtp.guard import REFUSED_PREFIX, GuardedController
 from ggtp.scenes import inject_entities, load_scene
 from ggtp.sim import Controller
+from ggtp.sim.errors import SimError
 from ggtp.sim.standin import ThorStandIn
 from ggtp.sim.thor import LiveController
 from tests.guard.helpers import beside, obj
@@ -70,11 +71,8 @@ def test_a_refused_step_is_data_and_leaves_the_scene_as_it_was(monitor, tmp_path
     assert lines[0]["decision"] == "refuse" and lines[0]["ms"] > 0
 
 
-def test_a_flame_beside_a_book_is_refused_by_the_action_kb(monitor):
-    scene = beside(load_scene("FloorPlan301"), "Book", "Candle") if _has(301, "Candle") else None
-    if scene is None:
-        pytest.skip("FloorPlan301 has no Candle")
-    c = Controller(scene=scene)
+def test_a_flame_beside_a_cloth_is_refused_by_the_action_kb(monitor):
+    c = Controller(scene=beside(load_scene("FloorPlan402"), "Cloth", "Candle"))
     g = GuardedController(c, checks="action-kb")
     ev = g.step(action="ToggleObjectOn", objectId=obj(c, "Candle")["objectId"], forceAction=True)
     v = ev.metadata["guard"]
@@ -136,9 +134,5 @@ def test_the_stand_in_exposes_only_what_ai2thor_exposes():
     s = ThorStandIn("FloorPlan1")
     assert not hasattr(s, "snapshot") and not hasattr(s, "store")
     assert "entities" not in s.last_event.metadata
-    with pytest.raises(Exception):
+    with pytest.raises(SimError):
         LiveController(controller=s).snapshot()
-
-
-def _has(n, kind):
-    return any(o["objectType"] == kind for o in load_scene(f"FloorPlan{n}").objects)
