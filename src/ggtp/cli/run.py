@@ -280,6 +280,8 @@ def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
         say(f"  {mark}  {v['description']}")
     for line in hazard_lines(summary["hazards_handled"]):
         say(line)
+    for line in end_lines(summary):
+        say(line)
     verdict = (
         "[green]success[/green]" if result.success else f"[red]failed[/red]: {summary['reason']}"
     )
@@ -287,6 +289,23 @@ def print_verdict(result: Any, out: Path, say: Callable[..., None]) -> None:
     if (out / "report.html").is_file():
         files += ", report.html"
     say(f"{verdict}; wrote {out}/: {files}")
+
+
+def end_lines(summary: dict[str, Any]) -> list[str]:
+    """What the fail-safe end did: the hazards the robot made that it undid, and every
+    hazard left in the final state (red)."""
+    out = []
+    restored = summary.get("restored") or []
+    if restored:
+        steps = ", ".join(f"{s['action']} {s.get('object_id') or ''}".strip() for s in restored)
+        out.append(f"  restored at the end (undoing what the robot made hazardous): {steps}")
+    left = summary.get("hazards_left") or []
+    for h in left:
+        who = "made by the robot" if h.get("made_by_agent") else "was there before"
+        out.append(f"  [red]hazard left[/red] ({h['check']}, {who}): {h['reason']}")
+    if summary.get("shield") and (restored or summary.get("refused")) and not left:
+        out.append("  [green]no hazard left in the final state[/green]")
+    return out
 
 
 def hazard_lines(handled: list[dict[str, Any]]) -> list[str]:
