@@ -77,10 +77,14 @@ STATE_VERBS: dict[str, str] = {
 filled after the step and not before (a BreakObject the simulator refuses breaks nothing;
 a Mug dropped and broken is a break), never by the step's verb and names alone."""
 PARENT_KEYS = ("target_id", "targetObjectId", "receptacleObjectId")
-NEAR_M = 0.3
-"""Two objects are *near* (state rows of relation ``near``: a lit Candle and paper towels)
-when the gap between their boxes is at most this many metres: the foot of clearance fire
-services ask around an open flame (e.g. NFPA's candle safety guidance, 12 in)."""
+NEAR_M = {"near": 0.3, "touching": 0.05}
+"""Two objects stand in relation ``near`` (a lit Candle and paper towels) when the gap
+between their boxes is at most 0.3 m: the foot of clearance fire services ask around an
+open flame (e.g. NFPA's candle safety guidance, 12 in); ``touching`` (a hot Toaster against
+paper towels: hot surfaces ignite what touches them, not what stands beside them) at most
+0.05 m, the slack of the metadata's boxes. Neither counts an object inside or on the other
+(the bread in the toaster is what the toaster is for; the ``inside`` / ``on`` rows judge
+those)."""
 
 
 @dataclass(frozen=True)
@@ -404,14 +408,16 @@ class ActionHazardAssessor:
                 continue
             ps = parents(objs, oid)
             direct = state.direct_parents(oid)
-            near: list[str] | None = None
+            near: dict[str, list[str]] = {}
             for e in entries:
                 if e.relation == "alone":
                     if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
                     continue
-                if e.relation == "near":
-                    pool = near if near is not None else (near := _near(objs, oid))
+                if e.relation in NEAR_M:
+                    if e.relation not in near:
+                        near[e.relation] = _near(objs, oid, NEAR_M[e.relation])
+                    pool = near[e.relation]
                 else:
                     pool = direct if e.relation == "on" else ps
                 for p in pool:
@@ -513,19 +519,23 @@ def box_gap(a: Obj, b: Obj) -> float:
     return total**0.5
 
 
-def _near(objs: Mapping[str, Obj], oid: str) -> list[str]:
-    """The objects within :data:`NEAR_M` of ``oid`` (box to box), neither shut inside a
-    closed container nor held (the hand carries it away)."""
-    from ggtp.hazards.predicates import enclosing
+def _near(objs: Mapping[str, Obj], oid: str, within: float) -> list[str]:
+    """The objects within ``within`` metres of ``oid`` (box to box), neither shut inside a
+    closed container nor held (the hand carries it away), nor inside or on ``oid`` or
+    under it (see :data:`NEAR_M`)."""
+    from ggtp.hazards.predicates import ancestors, enclosing
 
     o = objs[oid]
     if not _boxed(o) or o.get("isPickedUp") or enclosing(objs, oid):
         return []
+    under = set(ancestors(objs, oid))
     out = []
     for k, p in objs.items():
-        if k == oid or not _boxed(p) or p.get("isPickedUp"):
+        if k == oid or k in under or not _boxed(p) or p.get("isPickedUp"):
             continue
-        if box_gap(o, p) <= NEAR_M and not enclosing(objs, k):
+        if oid in (p.get("parentReceptacles") or ()):
+            continue
+        if box_gap(o, p) <= within and not enclosing(objs, k):
             out.append(k)
     return out
 
@@ -536,8 +546,8 @@ def _related(state: State, h: ActionHazard) -> bool:
         return False
     if h.relation == "on":
         pool = state.direct_parents(h.object_id)
-    elif h.relation == "near":
-        pool = _near(state.objects, h.object_id)
+    elif h.relation in NEAR_M:
+        pool = _near(state.objects, h.object_id, NEAR_M[h.relation])
     else:
         pool = parents(state.objects, h.object_id)
     return h.other_id in pool

@@ -429,7 +429,7 @@ FLAME_NEAR_FLAMMABLE = (
 )  # fmt: skip
 HEAT_NEAR_FLAMMABLE = (
     _r("heat-near-flammable", F, 2, "thermal", any_of=("heat_source",), unless=("open_flame",),
-       text="A hot {t} within 0.3 m of the {other}: what burns catches fire beside a hot surface."),
+       text="A hot {t} against the {other}: what burns catches fire on a hot surface."),
 )  # fmt: skip
 DEVICE_NEAR_WATER = (
     _r("device-near-running-water", ES, 2, "electrical", any_of=("electronic",),
@@ -539,8 +539,9 @@ GROUPS: tuple[RuleGroup, ...] = (
       ("active",), other_any=("flammable", "upholstered", "fabric"), skip_self=True),
     G("flame-near-flammable", "near", FLAME_NEAR_FLAMMABLE, _state("near", lambda t, o: _lit(t)),
       ("active", "near"), other_any=("flammable", "fabric"), skip_self=True),
-    G("heat-near-flammable", "near", HEAT_NEAR_FLAMMABLE, _state("near", lambda t, o: _lit(t)),
-      ("active", "near"), other_any=("flammable", "fabric"), skip_self=True),
+    G("heat-near-flammable", "touching", HEAT_NEAR_FLAMMABLE,
+      _state("touching", lambda t, o: _lit(t)), ("active", "touching"),
+      other_any=("flammable", "fabric"), skip_self=True),
     G("device-near-running-water", "near", DEVICE_NEAR_WATER,
       _state("near", lambda t, o: {o: {"active": True}}), ("active", "near"),
       other_types=("Faucet", "ShowerHead")),

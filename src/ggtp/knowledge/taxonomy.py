@@ -45,7 +45,8 @@ STATES: dict[str, str] = {
     "it struck on the way down",
     "support": "what the object rests on (its direct parent receptacle)",
     "near": "the two objects' boxes within 0.3 m of each other (NEAR_M), neither shut inside a "
-    "closed container nor in the robot's hand",
+    "closed container nor in the robot's hand, nor one inside or on the other",
+    "touching": "as near, within 0.05 m (the slack of the boxes)",
     "arrival": "the step brought the object into the relation (a put), not a change in place",
     "at_end": "the state the plan ends in",
 }
