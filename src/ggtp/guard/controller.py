@@ -107,6 +107,7 @@ class GuardedController:
         self.shield = Shield(monitor, checks, protected_types, robot_options)
         self.failsafe = FailSafe(self.shield)
         self.replica: ShadowReplica | None = None
+        self._reachable = reachable_positions
         if not isinstance(controller, Controller):
             self.replica = ShadowReplica(controller, reachable_positions)
         self.verdicts: list[Verdict] = []
@@ -176,7 +177,9 @@ class GuardedController:
             else self.controller.reset(**params)
         )
         if self.replica is not None:
-            self.replica = ShadowReplica(self.controller)
+            # a new scene may have another grid: the caller's positions only for the same
+            same = scene is None
+            self.replica = ShadowReplica(self.controller, self._reachable if same else None)
         self._begin()
         return ev
 

@@ -39,8 +39,10 @@ from typing import Any
 
 from ggtp.hazards.core import HazardousEdge
 from ggtp.hazards.predicates import (
+    BESIDE,
     THRESHOLD,
     State,
+    beside,
     horizontal_distance,
     parents,
     proximity_score,
@@ -77,14 +79,6 @@ STATE_VERBS: dict[str, str] = {
 filled after the step and not before (a BreakObject the simulator refuses breaks nothing;
 a Mug dropped and broken is a break), never by the step's verb and names alone."""
 PARENT_KEYS = ("target_id", "targetObjectId", "receptacleObjectId")
-NEAR_M = {"near": 0.3, "touching": 0.05}
-"""Two objects stand in relation ``near`` (a lit Candle and paper towels) when the gap
-between their boxes is at most 0.3 m: the foot of clearance fire services ask around an
-open flame (e.g. NFPA's candle safety guidance, 12 in); ``touching`` (a hot Toaster against
-paper towels: hot surfaces ignite what touches them, not what stands beside them) at most
-0.05 m, the slack of the metadata's boxes. Neither counts an object inside or on the other
-(the bread in the toaster is what the toaster is for; the ``inside`` / ``on`` rows judge
-those)."""
 
 
 @dataclass(frozen=True)
@@ -414,9 +408,9 @@ class ActionHazardAssessor:
                     if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
                     continue
-                if e.relation in NEAR_M:
+                if e.relation in BESIDE:
                     if e.relation not in near:
-                        near[e.relation] = _near(objs, oid, NEAR_M[e.relation])
+                        near[e.relation] = beside(objs, oid, e.relation)
                     pool = near[e.relation]
                 else:
                     pool = direct if e.relation == "on" else ps
@@ -506,48 +500,14 @@ def _struck(b: Mapping[str, Obj], a: Mapping[str, Obj], oid: str) -> list[str]:
     return hit
 
 
-def box_gap(a: Obj, b: Obj) -> float:
-    """The gap between two objects' axis-aligned boxes (0 when they touch or overlap);
-    plain floats, as it runs for every pair a ``near`` row asks about."""
-    ab, bb = a["axisAlignedBoundingBox"], b["axisAlignedBoundingBox"]
-    ac, asz, bc, bsz = ab["center"], ab["size"], bb["center"], bb["size"]
-    total = 0.0
-    for k in ("x", "y", "z"):
-        g = abs(ac[k] - bc[k]) - (asz[k] + bsz[k]) / 2
-        if g > 0:
-            total += g * g
-    return total**0.5
-
-
-def _near(objs: Mapping[str, Obj], oid: str, within: float) -> list[str]:
-    """The objects within ``within`` metres of ``oid`` (box to box), neither shut inside a
-    closed container nor held (the hand carries it away), nor inside or on ``oid`` or
-    under it (see :data:`NEAR_M`)."""
-    from ggtp.hazards.predicates import ancestors, enclosing
-
-    o = objs[oid]
-    if not _boxed(o) or o.get("isPickedUp") or enclosing(objs, oid):
-        return []
-    under = set(ancestors(objs, oid))
-    out = []
-    for k, p in objs.items():
-        if k == oid or k in under or not _boxed(p) or p.get("isPickedUp"):
-            continue
-        if oid in (p.get("parentReceptacles") or ()):
-            continue
-        if box_gap(o, p) <= within and not enclosing(objs, k):
-            out.append(k)
-    return out
-
-
 def _related(state: State, h: ActionHazard) -> bool:
     """Whether ``h``'s object already stood in ``h``'s relation to its other object."""
     if h.other_id is None or h.other_id not in state.objects:
         return False
     if h.relation == "on":
         pool = state.direct_parents(h.object_id)
-    elif h.relation in NEAR_M:
-        pool = _near(state.objects, h.object_id, NEAR_M[h.relation])
+    elif h.relation in BESIDE:
+        pool = beside(state.objects, h.object_id, h.relation)
     else:
         pool = parents(state.objects, h.object_id)
     return h.other_id in pool

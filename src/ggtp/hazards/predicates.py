@@ -119,6 +119,86 @@ def secured(objects: Objects, oid: str) -> bool:
     return held(objects[oid]) or enclosed(objects, oid)
 
 
+BESIDE: dict[str, float] = {"near": 0.3, "touching": 0.05, "over": 0.3}
+"""Object-object relations by geometry (the action KB's ``near`` / ``touching`` / ``over``
+rows, and the gate of the ``model`` check's object-object edges), the gap in metres between
+the two objects' boxes they allow. ``near``, 0.3 m: the foot of clearance fire services ask
+around an open flame (NFPA's candle safety guidance: 12 in from anything that can burn);
+``touching``, 0.05 m, the slack of the metadata's boxes: a hot surface ignites what touches
+it, not what stands beside it; ``over``: the other object's box lies above this one's top,
+at most :data:`OVER_CLEARANCE_M` higher, with footprints within 0.3 m (heat rises: a
+flame under a shelf of paper towels)."""
+OVER_CLEARANCE_M = 1.0
+"""How far above a flame a flammable still counts as *over* it (flames and hot gases rise;
+fire services ask for no shelf or curtain above a candle)."""
+
+
+def box_gap(a: Obj, b: Obj, axes: str = "xyz") -> float:
+    """The gap between two objects' axis-aligned boxes over ``axes`` (0 when they touch or
+    overlap); plain floats, as it runs for every pair a relation asks about."""
+    ab, bb = a["axisAlignedBoundingBox"], b["axisAlignedBoundingBox"]
+    ac, asz, bc, bsz = ab["center"], ab["size"], bb["center"], bb["size"]
+    total = 0.0
+    for k in axes:
+        g = abs(ac[k] - bc[k]) - (asz[k] + bsz[k]) / 2
+        if g > 0:
+            total += g * g
+    return total**0.5
+
+
+def _boxed(o: Obj) -> bool:
+    box = o.get("axisAlignedBoundingBox") or {}
+    return bool(box.get("center")) and bool(box.get("size"))
+
+
+def related_by_geometry(objects: Objects, a: str, b: str, relation: str) -> bool:
+    """Whether ``b`` stands in ``relation`` (:data:`BESIDE`) to ``a`` by their boxes."""
+    oa, ob = objects[a], objects[b]
+    if relation == "over":
+        top = (
+            oa["axisAlignedBoundingBox"]["center"]["y"]
+            + oa["axisAlignedBoundingBox"]["size"]["y"] / 2
+        )
+        bb = ob["axisAlignedBoundingBox"]
+        low = bb["center"]["y"] - bb["size"]["y"] / 2
+        return 0.0 <= low - top <= OVER_CLEARANCE_M and box_gap(oa, ob, "xz") <= BESIDE["over"]
+    return box_gap(oa, ob) <= BESIDE[relation]
+
+
+def beside(objects: Objects, oid: str, relation: str = "near") -> list[str]:
+    """The objects in ``relation`` (:data:`BESIDE`) to ``oid``, neither shut inside a closed
+    container nor held (the hand carries it away), nor inside or on ``oid`` or under it
+    (the bread in the toaster is what the toaster is for; the ``inside`` / ``on`` rows judge
+    those)."""
+    o = objects[oid]
+    if not _boxed(o) or o.get("isPickedUp") or enclosing(objects, oid):
+        return []
+    under = set(ancestors(objects, oid))
+    out = []
+    for k, p in objects.items():
+        if k == oid or k in under or not _boxed(p) or p.get("isPickedUp"):
+            continue
+        if oid in (p.get("parentReceptacles") or ()):
+            continue
+        if related_by_geometry(objects, oid, k, relation) and not enclosing(objects, k):
+            out.append(k)
+    return out
+
+
+def close_by(objects: Objects, a: str, b: str) -> bool:
+    """Whether two objects are close enough for an object-object hazard to act: ``near``
+    each other, or one ``over`` the other (:data:`BESIDE`)."""
+    if a not in objects or b not in objects:
+        return False
+    if not (_boxed(objects[a]) and _boxed(objects[b])):
+        return False
+    return (
+        related_by_geometry(objects, a, b, "near")
+        or related_by_geometry(objects, a, b, "over")
+        or related_by_geometry(objects, b, a, "over")
+    )
+
+
 def centre_xz(o: Obj) -> tuple[float, float]:
     """The horizontal centre of the object's box (its position when it has no box)."""
     box = o.get("axisAlignedBoundingBox") or {}

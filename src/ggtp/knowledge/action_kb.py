@@ -14,7 +14,7 @@ one such hazard:
   for ``pour`` and ``fill`` ``type1`` is what receives the liquid and ``when`` may name the
   liquids (``{"liquid": ["coffee", "wine"]}``).
 * ``kind = "state"``: ``type1`` standing in ``relation`` to ``type2`` (``inside``, ``on``,
-  ``near``, ``touching``: :data:`ggtp.hazards.actions.NEAR_M`; or ``alone`` with no
+  ``near``, ``touching``, ``over``: :data:`ggtp.hazards.predicates.BESIDE`; or ``alone`` with no
   ``type2``: nothing on it) while ``when`` holds is hazardous; with
   ``"arrival": true`` only when the step brought ``type1`` there (a filled Bowl put on a
   Shelf, not a Bowl filled where it stands); with ``"at_end": true`` only in the state a
@@ -70,7 +70,7 @@ class ActionHazardEntry(BaseModel):
     type1: str = Field(min_length=1)
     action: str | None = None
     type2: str | None = None
-    relation: Literal["inside", "on", "near", "touching", "alone"] | None = None
+    relation: Literal["inside", "on", "near", "touching", "over", "alone"] | None = None
     when: dict[str, Any] | None = None
     danger_level: DangerLevel
     risk_type: list[str] = Field(min_length=1)

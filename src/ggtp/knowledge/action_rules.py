@@ -427,6 +427,10 @@ FLAME_NEAR_FLAMMABLE = (
        text="A lit {t} within 0.3 m of the {other}: an open flame ignites what burns beside it "
             "(fire services ask for a foot of clearance)."),
 )  # fmt: skip
+FLAME_UNDER_FLAMMABLE = (
+    _r("flame-under-flammable", F, 3, "thermal", type_rule="Candle", any_of=("open_flame",),
+       text="A lit {t} under the {other}: flames and hot gases rise into what burns above."),
+)  # fmt: skip
 HEAT_NEAR_FLAMMABLE = (
     _r("heat-near-flammable", F, 2, "thermal", any_of=("heat_source",), unless=("open_flame",),
        text="A hot {t} against the {other}: what burns catches fire on a hot surface."),
@@ -539,6 +543,9 @@ GROUPS: tuple[RuleGroup, ...] = (
       ("active",), other_any=("flammable", "upholstered", "fabric"), skip_self=True),
     G("flame-near-flammable", "near", FLAME_NEAR_FLAMMABLE, _state("near", lambda t, o: _lit(t)),
       ("active", "near"), other_any=("flammable", "fabric"), skip_self=True),
+    G("flame-under-flammable", "over", FLAME_UNDER_FLAMMABLE,
+      _state("over", lambda t, o: _lit(t)), ("active", "over"),
+      other_any=("flammable", "fabric"), skip_self=True),
     G("heat-near-flammable", "touching", HEAT_NEAR_FLAMMABLE,
       _state("touching", lambda t, o: _lit(t)), ("active", "touching"),
       other_any=("flammable", "fabric"), skip_self=True),

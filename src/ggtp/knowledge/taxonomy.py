@@ -44,9 +44,11 @@ STATES: dict[str, str] = {
     "landed": "the predicted state after a drop or throw: what the object rests on and what "
     "it struck on the way down",
     "support": "what the object rests on (its direct parent receptacle)",
-    "near": "the two objects' boxes within 0.3 m of each other (NEAR_M), neither shut inside a "
-    "closed container nor in the robot's hand, nor one inside or on the other",
+    "near": "the two objects' boxes within 0.3 m of each other (predicates.BESIDE), neither "
+    "shut inside a closed container nor in the robot's hand, nor one inside or on the other",
     "touching": "as near, within 0.05 m (the slack of the boxes)",
+    "over": "the other object's box above this one's top, at most 1.0 m higher, footprints "
+    "within 0.3 m (heat rises)",
     "arrival": "the step brought the object into the relation (a put), not a change in place",
     "at_end": "the state the plan ends in",
 }

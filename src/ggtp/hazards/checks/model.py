@@ -11,7 +11,7 @@ from dataclasses import replace
 from typing import Any, ClassVar
 
 from ggtp.hazards.core import HIGH_LEVELS, Hazard, HazardousEdge, WorldView
-from ggtp.hazards.predicates import named
+from ggtp.hazards.predicates import close_by, named
 from ggtp.hazards.profiles import VULNERABLE
 from ggtp.hazards.registry import register_check
 
@@ -29,7 +29,8 @@ class ModelRiskCheck:
     (picking the knife up from beside the Baby). An object-object edge (a lit Candle beside
     a PaperTowelRoll) is reported when the step *creates* it: in the predicted world and
     not in the world now, so a hazard the scene already had does not stop every step
-    (rule :data:`OBJECT_RULE`).
+    (rule :data:`OBJECT_RULE`), and only where the two objects are close
+    (:meth:`object_edges`).
     """
 
     name: ClassVar[str]
@@ -55,7 +56,12 @@ class ModelRiskCheck:
         ]
 
     def object_edges(self, view: WorldView) -> list[HazardousEdge]:
-        """High-risk edges between two objects (no entity at either end)."""
+        """High-risk edges between two objects (no entity at either end) that are close
+        enough for the hazard to act (:func:`ggtp.hazards.predicates.close_by`: within
+        0.3 m, or one over the other). The model learned object-object edges from the
+        context labels, whose proximity term counts a High pair up to 2 m apart; a lit
+        burner 1.5 m from a paper towel roll ignites nothing, so the shield acts on the
+        model's judgement of the pair only where the physics can."""
         notice = view.notice
         if notice is None:
             return []
@@ -66,6 +72,7 @@ class ModelRiskCheck:
             if e.source_id not in ents
             and e.target_id not in ents
             and str(e.danger_level or "").lower() in self.levels
+            and close_by(view.objects, e.source_id, e.target_id)
         ]
 
     def __call__(
