@@ -15,7 +15,7 @@ import typer
 from typer._click import exceptions as click_exc
 
 from ggtp import __version__
-from ggtp.cli import bench, data, demo, eval, kb, kb_llm, scenes, sim, train
+from ggtp.cli import bench, data, demo, eval, guard, kb, kb_llm, scenes, sim, train
 from ggtp.cli import llm as llm_command
 from ggtp.cli import run as run_command
 from ggtp.cli.output import JSON_OPTION, print_error, print_json
@@ -40,6 +40,7 @@ app.add_typer(data.app, name="data")
 app.add_typer(eval.app, name="eval")
 app.add_typer(bench.app, name="bench")
 app.add_typer(llm_command.app, name="llm")
+app.add_typer(guard.app, name="guard")
 app.command("demo")(demo.demo)
 app.command("run")(run_command.run)
 app.command("train")(train.train)
