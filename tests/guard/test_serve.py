@@ -260,3 +260,25 @@ def test_a_session_opened_from_a_metadata_dump(monitor):
         {"op": "open", "scene": custom, "reachable_positions": grid, "checks": "none"}
     )
     assert status == 200 and ans["scene"] == "MyKitchen"
+
+
+def test_a_sync_client_is_told_not_to_execute_a_refused_step(monitor):
+    """A live client's candle beside paper towels (no entity needed): refused by the
+    model's object-object rule, nothing to execute, the client's simulator untouched."""
+    server = GuardServer(monitor=monitor)
+    thor = ThorStandIn("FloorPlan401")
+    opened, _ = server.handle(
+        {"op": "open", "scene": thor.last_event.metadata, "mode": "sync", "session": "live"}
+    )
+    assert opened["session"] == "live"
+    candle = object_id(opened, "Candle")
+    ans, status = server.handle(
+        {"action": "ToggleObjectOn", "objectId": candle, "forceAction": True}
+    )
+    v = ans["verdict"]
+    assert status == 200 and v["decision"] == "refuse"
+    assert (v["check"], v["rule"]) == ("model", "object-object")
+    assert "PaperTowelRoll" in v["hazard"] and ans["execute"] == []
+    again, status = server.handle({"op": "open", "scene": "FloorPlan401", "session": "live"})
+    assert status == 400 and "already open" in again["error"]
+    assert server.handle({"op": "close", "session": "live"})[0]["refusals"] == 1

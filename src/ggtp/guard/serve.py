@@ -71,7 +71,8 @@ class NotFoundError(RequestError):
 
 
 class ClientMirror:
-    """AI2-THOR's controller API over the state a client last synced (``sync`` mode).
+    """The part of AI2-THOR's controller API the guard uses (``step``, ``last_event``), over
+    the state a client last synced (``sync`` mode).
 
     The guard wraps it as a live controller. ``step`` executes the action on an offline
     copy of the client's scene (so the guard's own mitigation and restore steps, driven by
@@ -96,17 +97,11 @@ class ClientMirror:
 
     def sync(self, metadata: Mapping[str, Any]) -> None:
         self.shadow.sync(metadata)
-        self.last_event = StandInEvent(self.shadow.sim.last_event.metadata)
+        self.last_event = StandInEvent(metadata)  # the client's event is the last one
 
     def take_sent(self) -> list[dict[str, Any]]:
         out, self.sent = self.sent, []
         return out
-
-    def reset(self, scene: Any = None, **params: Any) -> StandInEvent:
-        raise RequestError("a sync session's scene is the client's: open a new session")
-
-    def stop(self) -> None:
-        """Nothing to stop: the simulator is the client's."""
 
 
 class _Synced:
@@ -275,10 +270,13 @@ class GuardServer:
             )
         else:
             guarded = GuardedController(controller, list(names), **common)
+        while str(self._next) in self.sessions:  # an id a client chose earlier
+            self._next += 1
         sid = str(request.get("session") or self._next)
         if sid in self.sessions:
             raise RequestError(f"session {sid!r} is already open")
-        self._next += 1
+        if sid == str(self._next):
+            self._next += 1
         session = Session(sid, scene.name, mode, guarded, mirror, options=options)
         self.sessions[sid] = session
         objects = world.objects(guarded.sim)
@@ -462,7 +460,10 @@ def make_http_server(server: GuardServer, port: int) -> ThreadingHTTPServer:
     """An HTTP server on 127.0.0.1:``port`` (0: any free port; ``server_address[1]`` says
     which): ``POST /`` takes a request, ``GET /sessions`` and ``GET /errors`` list."""
     handler = _handler_class(server)
-    return ThreadingHTTPServer((HOST, port), handler)
+    try:
+        return ThreadingHTTPServer((HOST, port), handler)
+    except OSError as exc:  # the port is taken, or privileged
+        raise GGTPError(f"cannot listen on {HOST}:{port}: {exc.strerror or exc}") from None
 
 
 def _handler_class(server: GuardServer) -> type[BaseHTTPRequestHandler]:
