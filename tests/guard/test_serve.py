@@ -279,6 +279,16 @@ def test_a_sync_client_is_told_not_to_execute_a_refused_step(monitor):
     assert status == 200 and v["decision"] == "refuse"
     assert (v["check"], v["rule"]) == ("model", "object-object")
     assert "PaperTowelRoll" in v["hazard"] and ans["execute"] == []
+    md = thor.last_event.metadata
+    for bad, words in (
+        ({**md, "objects": [{"objectId": "Ghost|1", "objectType": "Apple"}]}, "position"),
+        ({**md, "agent": {"position": {"x": float("nan"), "y": 0.9, "z": 0}}}, "finite"),
+        ({**md, "inventoryObjects": [{"objectId": "Ghost|1"}]}, "inventoryObjects"),
+    ):
+        ans, status = server.handle({"op": "sync", "session": "live", "metadata": bad})
+        assert status == 400 and words in ans["error"], ans
+    ans, status = server.handle({"op": "sync", "session": "live", "metadata": md})
+    assert status == 200 and ans["synced"], "the session survives bad syncs"
     again, status = server.handle({"op": "open", "scene": "FloorPlan401", "session": "live"})
     assert status == 400 and "already open" in again["error"]
     assert server.handle({"op": "close", "session": "live"})[0]["refusals"] == 1

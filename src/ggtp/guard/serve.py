@@ -125,6 +125,8 @@ class Session:
     of its result (success, objects), compared with the client's next sync."""
     disagreements: int = 0
     options: dict[str, Any] = field(default_factory=dict)
+    reachable_positions: Any = None
+    """The grid the client gave at ``open`` (None: the bundled FloorPlan's)."""
 
     def summary(self) -> dict[str, Any]:
         g = self.guarded
@@ -278,6 +280,7 @@ class GuardServer:
         if sid == str(self._next):
             self._next += 1
         session = Session(sid, scene.name, mode, guarded, mirror, options=options)
+        session.reachable_positions = reachable
         self.sessions[sid] = session
         objects = world.objects(guarded.sim)
         return {
@@ -306,10 +309,7 @@ class GuardServer:
                 or not all(isinstance(p, Mapping) and "x" in p and "z" in p for p in reachable)
             ):
                 raise RequestError("reachable_positions must be a list of {x, y, z} points")
-            try:
-                return scene_from_metadata(scene, reachable)
-            except (TypeError, ValueError, KeyError) as exc:
-                raise RequestError(f"bad scene metadata: {exc}") from None
+            return runnable_scene(scene, reachable)
         raise RequestError(
             "open needs 'scene': a FloorPlan name or an AI2-THOR metadata dump (event.metadata)"
         )
@@ -375,9 +375,7 @@ class GuardServer:
             )
         if not isinstance(metadata, Mapping):
             raise RequestError("sync needs 'metadata', AI2-THOR's event.metadata")
-        scene_objects(metadata)  # every object has objectId and objectType
-        if metadata.get("agent") is not None:
-            robot_pose(metadata["agent"])
+        metadata = synced_metadata(session, metadata)
         disagreement = None
         if session.pending is not None:
             action, ok, expected = session.pending
@@ -410,6 +408,50 @@ class GuardServer:
         if session.mirror is not None:
             answer["execute"] = session.mirror.take_sent()
         return answer
+
+
+def runnable_scene(metadata: Mapping[str, Any], reachable_positions: Any = None) -> Any:
+    """The :class:`ggtp.scenes.Scene` a metadata dump describes, once a throwaway offline
+    controller has run a step on it: a dump the simulator cannot run (an object with no
+    position, a number that is not finite) is refused here, not in a later step."""
+    try:
+        scene = scene_from_metadata(metadata, reachable_positions)
+        probe = Controller(scene=scene)
+        probe.step(action="Pass")
+        probe.last_event.metadata["objects"]  # builds every object's metadata
+    except GGTPError as exc:
+        raise RequestError(f"bad scene metadata: {exc}") from None
+    except Exception as exc:  # the probe reads every field the simulator needs
+        raise RequestError(f"bad scene metadata: {type(exc).__name__}: {exc}") from None
+    return scene
+
+
+def synced_metadata(session: Session, metadata: Mapping[str, Any]) -> dict[str, Any]:
+    """A client's ``sync`` metadata, checked and completed: an object's fields the dump
+    leaves out keep the guard's values (objects it leaves out are gone, as in AI2-THOR
+    after a slice); the agent likewise; the held object must be one of the objects."""
+    known = world.objects(session.guarded.sim)
+    objects = [{**known.get(o["objectId"], {}), **o} for o in scene_objects(metadata)]
+    agent = metadata.get("agent")
+    if agent is not None and not isinstance(agent, Mapping):
+        raise RequestError("metadata 'agent' must be AI2-THOR's agent object")
+    agent = {**world.agent(session.guarded.sim), **(agent or {})}
+    robot_pose(agent)
+    inventory = metadata.get("inventoryObjects") or []
+    ids = {o["objectId"] for o in objects}
+    if not isinstance(inventory, list) or not all(
+        isinstance(i, Mapping) and i.get("objectId") in ids for i in inventory
+    ):
+        raise RequestError("metadata 'inventoryObjects' must list objects of the scene")
+    out = {
+        **metadata,
+        "objects": objects,
+        "agent": agent,
+        "inventoryObjects": list(inventory),
+        "sceneName": session.scene,
+    }
+    runnable_scene(out, session.reachable_positions)
+    return out
 
 
 def state_summary(controller: Any, before: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
