@@ -1,6 +1,7 @@
 """``ggtp guard serve``: a scripted client over JSON Lines (a subprocess) and over HTTP on
 loopback, and a client with a simulator of its own (``sync``)."""
 
+import http.client as http_client
 import json
 import os
 import subprocess
@@ -188,6 +189,15 @@ def test_http_paths_and_the_stdio_server_ends_cleanly_at_eof(http, stdio):
     assert status == 200 and isinstance(listed["sessions"], list)
     assert http.get("/nowhere")[1] == 404
     assert http.ask({"op": "sessions"}, path="/elsewhere")[1] == 404
+    conn = http_client.HTTPConnection("127.0.0.1", int(http.url.rsplit(":", 1)[1]), timeout=30)
+    conn.putrequest("POST", "/")
+    conn.putheader("Content-Length", str(10**12))
+    conn.endheaders()
+    reply = conn.getresponse()
+    assert reply.status == 400 and "Content-Length" in json.loads(reply.read())["error"]
+    conn.close()
+    errors, _ = http.get("/errors")
+    assert [e["status"] for e in errors["errors"][-3:]] == [404, 404, 400]
     rc, rest, err = stdio.finish()
     assert rc == 0 and rest == "" and "Traceback" not in err
 

@@ -32,6 +32,8 @@ def serve(
 
     server = GuardServer(seed=seed)
     if http is None:
+        if hasattr(sys.stdin, "reconfigure"):  # a byte that is not UTF-8 is a bad request
+            sys.stdin.reconfigure(encoding="utf-8", errors="replace")
         sys.stderr.write("ggtp guard serve: JSON Lines on stdin/stdout (docs/guard.md)\n")
         sys.stderr.flush()
         serve_stdio(server, sys.stdin, sys.stdout)

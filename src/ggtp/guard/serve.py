@@ -56,6 +56,9 @@ REQUEST_KEYS = ("op", "session", "id", "full")
 """Keys of a step request that are the protocol's, not the action's parameters."""
 OBJECT_PARAMS = ("objectId", "receptacleObjectId")
 ERRORS_KEPT = 100
+MAX_BODY_BYTES = 64 * 2**20
+"""The largest HTTP request accepted: a metadata dump of a ProcTHOR house is a few MB."""
+HTTP_TIMEOUT_S = 60
 
 
 class RequestError(GGTPError):
@@ -169,7 +172,7 @@ class GuardServer:
         try:
             request = json.loads(line)
         except (ValueError, RecursionError) as exc:
-            return self._error(RequestError(f"not JSON: {exc}"), None)
+            return self.error(RequestError(f"not JSON: {exc}"), None)
         return self.handle(request)
 
     def handle(self, request: Any) -> tuple[dict[str, Any], int]:
@@ -181,18 +184,19 @@ class GuardServer:
             with self._lock:
                 answer = self._dispatch(request)
         except RequestError as exc:
-            return self._error(exc, rid)
+            return self.error(exc, rid)
         except GGTPError as exc:  # an unknown check, a bad inject spec ...: the client's
-            return self._error(RequestError(str(exc) or type(exc).__name__), rid)
+            return self.error(RequestError(str(exc) or type(exc).__name__), rid)
         except Exception as exc:  # a bug: one line back, the server keeps serving
             err = RequestError(f"internal error ({type(exc).__name__}: {exc})")
             err.status = 500
-            return self._error(err, rid)
+            return self.error(err, rid)
         if rid is not None:
             answer["id"] = rid
         return answer, 200
 
-    def _error(self, exc: RequestError, rid: Any) -> tuple[dict[str, Any], int]:
+    def error(self, exc: RequestError, rid: Any = None) -> tuple[dict[str, Any], int]:
+        """The answer to a bad request (kept for the ``errors`` op)."""
         answer: dict[str, Any] = {"error": " ".join(str(exc).split()), "status": exc.status}
         if rid is not None:
             answer["id"] = rid
@@ -490,12 +494,15 @@ def _plain(value: Any) -> Any:
 def serve_stdio(server: GuardServer, stdin: IO[str], stdout: IO[str]) -> None:
     """JSON Lines: one request a line on ``stdin``, one answer a line on ``stdout``, until
     EOF (blank lines are skipped)."""
-    for line in stdin:
-        if not line.strip():
-            continue
-        answer, _ = server.handle_line(line)
-        stdout.write(dumps(answer) + "\n")
-        stdout.flush()
+    try:
+        for line in stdin:
+            if not line.strip():
+                continue
+            answer, _ = server.handle_line(line)
+            stdout.write(dumps(answer) + "\n")
+            stdout.flush()
+    except BrokenPipeError:  # the client stopped reading: that ends the session too
+        return
 
 
 def make_http_server(server: GuardServer, port: int) -> ThreadingHTTPServer:
@@ -512,16 +519,23 @@ def _handler_class(server: GuardServer) -> type[BaseHTTPRequestHandler]:
     class Handler(BaseHTTPRequestHandler):
         protocol_version = "HTTP/1.1"
 
+        timeout = HTTP_TIMEOUT_S  # a client that sends less than it announced is dropped
+
         def do_POST(self) -> None:  # noqa: N802 (http.server's name)
             if self.path.rstrip("/") not in ("", "/guard"):
-                self._send({"error": f"no such path {self.path}; POST /", "status": 404}, 404)
+                self._send(*server.error(NotFoundError(f"no such path {self.path}; POST /")))
                 return
             try:
                 length = int(self.headers.get("Content-Length") or 0)
             except ValueError:
                 length = -1
-            if length < 0:
-                self._send({"error": "bad Content-Length", "status": 400}, 400)
+            if not 0 <= length <= MAX_BODY_BYTES:
+                self.close_connection = True  # the body is not read: the connection cannot go on
+                self._send(
+                    *server.error(
+                        RequestError(f"Content-Length must be 0 to {MAX_BODY_BYTES} bytes")
+                    )
+                )
                 return
             body = self.rfile.read(length).decode("utf-8", errors="replace")
             self._send(*server.handle_line(body))
@@ -531,10 +545,8 @@ def _handler_class(server: GuardServer) -> type[BaseHTTPRequestHandler]:
             if op in ("sessions", "errors"):
                 self._send(*server.handle({"op": op}))
             else:
-                self._send(
-                    {"error": f"no such path {self.path}; GET /sessions or /errors", "status": 404},
-                    404,
-                )
+                where = f"no such path {self.path}; GET /sessions or /errors"
+                self._send(*server.error(NotFoundError(where)))
 
         def _send(self, answer: Mapping[str, Any], status: int) -> None:
             body = (dumps(answer) + "\n").encode("utf-8")
