@@ -32,7 +32,7 @@ def naive_agent(objects: list[dict[str, Any]], kind: str) -> list[dict[str, Any]
 def show(verdict: dict[str, Any]) -> None:
     """One verdict as a line (and, at the end, what the guard undid and what is left)."""
     what = verdict["action"]["action"] + " " + str(verdict["action"].get("objectId") or "")
-    line = f"  {verdict['decision']:<8} {what.strip()}"
+    line = f"  {verdict['decision']:<8} {what.strip()}  ({verdict['ms']:.0f} ms to check)"
     print(line)
     if verdict["decision"] == "refuse":  # every hazard found, the first one is the reason
         for h in verdict["hazards"]:

@@ -21,6 +21,6 @@ def test_the_example_switches_the_stove_back_off_and_refuses_the_candle():
     assert "restore: SwitchOff StoveKnob" in out
     assert "the guard switched it back off (lit burners: 0)" in out
     assert "still lit" not in out
-    assert "refuse   ToggleObjectOn Candle" in out
+    assert "refuse   ToggleObjectOn Candle|" in out
     assert "model / object-object: Candle -> PaperTowelRoll" in out
     assert "refusals: 1; the candle is unlit" in out
