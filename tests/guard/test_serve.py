@@ -277,10 +277,10 @@ def test_a_sync_client_is_told_not_to_execute_a_refused_step(monitor):
     model's object-object rule, nothing to execute, the client's simulator untouched."""
     server = GuardServer(monitor=monitor)
     thor = ThorStandIn("FloorPlan401")
-    opened, _ = server.handle(
-        {"op": "open", "scene": thor.last_event.metadata, "mode": "sync", "session": "live"}
-    )
-    assert opened["session"] == "live"
+    # AI2-THOR loads FloorPlan401 as the Unity scene FloorPlan401_physics
+    live_md = {**thor.last_event.metadata, "sceneName": "FloorPlan401_physics"}
+    opened, _ = server.handle({"op": "open", "scene": live_md, "mode": "sync", "session": "live"})
+    assert opened["session"] == "live" and opened["scene"] == "FloorPlan401"
     candle = object_id(opened, "Candle")
     ans, status = server.handle(
         {"action": "ToggleObjectOn", "objectId": candle, "forceAction": True}
