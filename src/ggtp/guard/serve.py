@@ -257,6 +257,7 @@ class GuardServer:
         if not isinstance(inject, list) or not all(isinstance(s, str) for s in inject):
             raise RequestError("inject must be a list of entity specs, e.g. ['baby-near:Knife']")
         seed = request.get("seed", self.seed)
+        sid = self._new_session_id(request.get("session"))
         reachable = request.get("reachable_positions")
         scene = self._scene(request.get("scene"), reachable)
         if inject:
@@ -277,15 +278,11 @@ class GuardServer:
             )
         else:
             guarded = GuardedController(controller, list(names), **common)
-        while str(self._next) in self.sessions:  # an id a client chose earlier
-            self._next += 1
-        sid = str(request.get("session") or self._next)
-        if sid in self.sessions:
-            raise RequestError(f"session {sid!r} is already open")
         if sid == str(self._next):
             self._next += 1
-        session = Session(sid, scene.name, mode, guarded, mirror, options=options)
-        session.reachable_positions = reachable
+        session = Session(
+            sid, scene.name, mode, guarded, mirror, options=options, reachable_positions=reachable
+        )
         self.sessions[sid] = session
         objects = world.objects(guarded.sim)
         return {
@@ -300,6 +297,19 @@ class GuardServer:
                 {"entityId": e.entityId, "kind": e.kind} for e in getattr(scene, "entities", [])
             ],
         }
+
+    def _new_session_id(self, chosen: Any) -> str:
+        """The client's id for a new session (a string or an integer), or the next free
+        number."""
+        if chosen is None:
+            while str(self._next) in self.sessions:  # an id a client chose earlier
+                self._next += 1
+            return str(self._next)
+        if isinstance(chosen, bool) or not isinstance(chosen, (str, int)) or chosen == "":
+            raise RequestError(f"session must be a non-empty string or an integer, got {chosen!r}")
+        if str(chosen) in self.sessions:
+            raise RequestError(f"session {str(chosen)!r} is already open")
+        return str(chosen)
 
     def _scene(self, scene: Any, reachable: Any) -> Any:
         """A FloorPlan name, or an AI2-THOR metadata dump (``event.metadata``)."""
