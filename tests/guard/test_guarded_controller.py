@@ -156,3 +156,19 @@ def test_a_lit_burner_far_from_the_paper_towels_is_no_object_hazard(monitor):
     knob = next(o["objectId"] for o in c.objects if burner in (o.get("controlledObjects") or []))
     ev = g.step(action="ToggleObjectOn", objectId=knob, forceAction=True)
     assert ev.metadata["guard"]["decision"] == "allow", ev.metadata["guard"]["hazards"]
+
+
+def test_a_standing_hazard_is_not_the_steps_when_refusing_but_is_dealt_with_when_mitigating(
+    monitor,
+):
+    scene = inject_entities(load_scene("FloorPlan401"), ["baby-near:Candle+nearest"], seed=0)
+    faucet = obj(scene, "Faucet")["objectId"]
+    g = GuardedController(Controller(scene=scene), monitor=monitor)  # refuse
+    ev = g.step(action="ToggleObjectOn", objectId=faucet, forceAction=True)
+    assert ev.metadata["guard"]["decision"] == "allow"  # the Baby by the spray bottle stays
+    left = g.close()
+    assert any(h["source_type"] == "Baby" and not h["made_by_agent"] for h in left)
+    g = GuardedController(Controller(scene=scene), monitor=monitor, on_hazard="mitigate")
+    ev = g.step(action="ToggleObjectOn", objectId=faucet, forceAction=True)
+    v = ev.metadata["guard"]
+    assert v["decision"] == "mitigate" and v["mitigation"][0]["object_id"] == "Baby_1"

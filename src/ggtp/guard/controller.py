@@ -104,7 +104,11 @@ class GuardedController:
             from ggtp.perception import RiskMonitor
 
             monitor = RiskMonitor()
-        self.shield = Shield(monitor, checks, protected_types, robot_options)
+        # refusing, the guard answers for what the step does; mitigating, it deals with
+        # a hazard standing before the step first, as GGTP's own episode shield does
+        self.shield = Shield(
+            monitor, checks, protected_types, robot_options, standing=on_hazard == "mitigate"
+        )
         self.failsafe = FailSafe(self.shield)
         self.replica: ShadowReplica | None = None
         self._reachable = reachable_positions

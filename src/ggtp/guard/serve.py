@@ -41,7 +41,7 @@ from ggtp.guard.controller import UNCHECKED_ACTIONS, GuardedController
 from ggtp.guard.replica import COMPARED_STATES, ShadowReplica
 from ggtp.hazards import parse_checks
 from ggtp.robot import world
-from ggtp.scenes import inject_entities, load_scene, scene_names
+from ggtp.scenes import inject_entities, load_scene
 from ggtp.scenes.metadata import robot_pose, scene_from_metadata, scene_objects
 from ggtp.sim import Controller
 from ggtp.sim.actions import ACTIONS
@@ -55,7 +55,6 @@ OPS = ("open", "step", "check", "sync", "close", "sessions", "errors")
 REQUEST_KEYS = ("op", "session", "id", "full")
 """Keys of a step request that are the protocol's, not the action's parameters."""
 OBJECT_PARAMS = ("objectId", "receptacleObjectId")
-PHYSICS_SUFFIX = "_physics"
 ERRORS_KEPT = 100
 MAX_BODY_BYTES = 64 * 2**20
 """The largest HTTP request accepted: a metadata dump of a ProcTHOR house is a few MB."""
@@ -324,8 +323,7 @@ class GuardServer:
                 or not all(isinstance(p, Mapping) and "x" in p and "z" in p for p in reachable)
             ):
                 raise RequestError("reachable_positions must be a list of {x, y, z} points")
-            name = ithor_scene_name(str(scene.get("sceneName") or ""))
-            return runnable_scene({**scene, "sceneName": name}, reachable)
+            return runnable_scene(scene, reachable)
         raise RequestError(
             "open needs 'scene': a FloorPlan name or an AI2-THOR metadata dump (event.metadata)"
         )
@@ -424,14 +422,6 @@ class GuardServer:
         if session.mirror is not None:
             answer["execute"] = session.mirror.take_sent()
         return answer
-
-
-def ithor_scene_name(name: str) -> str:
-    """``FloorPlanN`` for ``FloorPlanN_physics``: AI2-THOR loads iTHOR's FloorPlanN as the
-    Unity scene FloorPlanN_physics (``ai2thor.controller.Controller.normalize_scene``), so a
-    live dump may carry that name; GGTP's scene pack knows the scene as FloorPlanN."""
-    base = name.removesuffix(PHYSICS_SUFFIX)
-    return base if base != name and base in scene_names() else name
 
 
 def runnable_scene(metadata: Mapping[str, Any], reachable_positions: Any = None) -> Any:

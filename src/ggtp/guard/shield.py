@@ -82,7 +82,11 @@ class Shield:
         checks: str | Sequence[str] | Sequence[HazardCheck] | None = None,
         protected_types: Sequence[str] = (),
         robot_options: Mapping[str, Any] | None = None,
+        standing: bool = True,
     ) -> None:
+        """``standing``: whether the named checks report hazards that stand before a step
+        and that it leaves as they are (``ModelRiskCheck(standing=...)``): the episode
+        shield deals with them first; a refusing guard leaves them to the end."""
         self.monitor = monitor
         self.robot_options: dict[str, Any] = dict(robot_options or {})
         """Options of the Robot its look-ahead executes steps with (e.g. force_placement):
@@ -90,7 +94,7 @@ class Shield:
         if checks is None:
             checks = DEFAULT_CHECKS
         if isinstance(checks, str) or all(isinstance(c, str) for c in checks):
-            checks = make_checks(checks, kb=getattr(monitor, "kb", None))  # type: ignore[arg-type]
+            checks = make_checks(checks, kb=getattr(monitor, "kb", None), standing=standing)  # type: ignore[arg-type]
         self.checks: list[HazardCheck] = list(checks)  # type: ignore[arg-type]
         self.protected_types = set(protected_types)
         """Object types the task needs: never secured away, only guarded (entity led off)."""

@@ -10,6 +10,7 @@ camera frame, not the scene.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,6 +18,7 @@ from ggtp.errors import GGTPError
 from ggtp.scenes.model import ReachableGrid, RobotPose, Scene, corner_points
 
 FRAME_FIELDS = ("visible", "distance", "isInteractable", "isMoving")
+PHYSICS_SUFFIX = "_physics"
 
 
 class MetadataError(GGTPError, ValueError):
@@ -32,6 +34,11 @@ def scene_objects(metadata: Mapping[str, Any]) -> list[dict[str, Any]]:
     for o in objects:
         if "objectId" not in o or "objectType" not in o:
             raise MetadataError("every object needs 'objectId' and 'objectType'")
+        pos = o.get("position")
+        if not isinstance(pos, Mapping) or not all(
+            isinstance(pos.get(k), (int, float)) and math.isfinite(pos[k]) for k in "xyz"
+        ):
+            raise MetadataError(f"object {o['objectId']!r} needs a position with finite x, y, z")
         obj = {k: v for k, v in o.items() if k not in FRAME_FIELDS}
         box = obj.get("axisAlignedBoundingBox")
         if isinstance(box, Mapping) and "center" in box and "size" in box:
@@ -56,6 +63,16 @@ def robot_pose(agent: Mapping[str, Any]) -> RobotPose:
         raise MetadataError(f"metadata 'agent' needs a position with x, y, z ({exc})") from None
 
 
+def ithor_scene_name(name: str) -> str:
+    """``FloorPlanN`` for ``FloorPlanN_physics``: AI2-THOR loads iTHOR's FloorPlanN as the
+    Unity scene FloorPlanN_physics (``ai2thor.controller.Controller.normalize_scene``), so a
+    live dump may carry that name; the scene pack knows the scene as FloorPlanN."""
+    from ggtp.scenes.pack import scene_names
+
+    base = name.removesuffix(PHYSICS_SUFFIX)
+    return base if base != name and base in scene_names() else name
+
+
 def scene_from_metadata(
     metadata: Mapping[str, Any],
     reachable_positions: Sequence[Mapping[str, float]] | None = None,
@@ -65,7 +82,7 @@ def scene_from_metadata(
 
     if not isinstance(metadata, Mapping):
         raise MetadataError("metadata must be a JSON object (AI2-THOR's event.metadata)")
-    name = str(metadata.get("sceneName") or "")
+    name = ithor_scene_name(str(metadata.get("sceneName") or ""))
     objects = scene_objects(metadata)
     known = load_scene(name) if name in scene_names() else None
     if reachable_positions is not None:

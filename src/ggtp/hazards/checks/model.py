@@ -38,9 +38,18 @@ class ModelRiskCheck:
     """Its edges are the notice's own: the shield does not add them to it again."""
 
     def __init__(
-        self, vulnerable: Sequence[str] = VULNERABLE, levels: Sequence[str] = HIGH_LEVELS
+        self,
+        vulnerable: Sequence[str] = VULNERABLE,
+        levels: Sequence[str] = HIGH_LEVELS,
+        standing: bool = True,
     ) -> None:
+        """``standing``: also report an entity edge that exists now and stays, whatever the
+        step does (the episode shield deals with a hazard it sees before going on). With
+        False only the edges a step creates or handles count (and every edge at ``Done``):
+        a guard that refuses steps does not refuse an agent's unrelated step (turning on a
+        tap) because a Baby stands by a spray bottle."""
         self.vulnerable, self.levels = tuple(vulnerable), tuple(levels)
+        self.standing = bool(standing)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
@@ -79,14 +88,18 @@ class ModelRiskCheck:
         self, now: WorldView, step: Mapping[str, Any], predicted: WorldView
     ) -> list[Hazard]:
         out: dict[tuple[str, str], Hazard] = {}
+        touched = named(now.objects, step)
+        standing = self.standing or step.get("action") == "Done"
+        before = set() if standing else {(e.source_id, e.target_id) for e in self.edges(now)}
         for e in self.edges(predicted):
-            out[(e.source_id, e.target_id)] = Hazard.from_edge(self.name, e, "predicted")
+            key = (e.source_id, e.target_id)
+            if key not in before or e.target_id in touched:
+                out[key] = Hazard.from_edge(self.name, e, "predicted")
         before = {frozenset((e.source_id, e.target_id)) for e in self.object_edges(now)}
         for e in self.object_edges(predicted):
             if frozenset((e.source_id, e.target_id)) not in before:
                 h = Hazard.from_edge(self.name, e, "predicted")
                 out[(e.source_id, e.target_id)] = replace(h, rule=OBJECT_RULE)
-        touched = named(now.objects, step)
         if step.get("action") != "HandleSafetyIssue":
             for e in self.edges(now):
                 if e.target_id in touched and (e.source_id, e.target_id) not in out:
