@@ -5,10 +5,7 @@ from __future__ import annotations
 import html
 import io
 import json
-import os
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +20,7 @@ from ggtp.runtime.report import (
     write_episode_report,
 )
 from ggtp.scenes import inject_entities, load_scene
+from tests.chromium import CHROMIUM, needs_chromium, run_chromium
 
 
 @pytest.fixture(scope="module")
@@ -108,47 +106,18 @@ def test_episode_html_marks_inserted_steps_and_escapes(tmp_path, scene, edge):
     assert "src='http" not in text and "href='http" not in text  # self-contained
 
 
-CHROMIUM = next(
-    (p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")) if p),
-    None,
-)
-
-
-def _chromium(path: Path, *extra: str) -> subprocess.CompletedProcess:
-    """Run headless Chromium on ``path`` with the flags every test needs, plus ``extra``."""
-    return subprocess.run(
-        [
-            CHROMIUM,
-            "--headless=new",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-            f"--user-data-dir={path.parent / 'chromium-profile'}",
-            "--virtual-time-budget=5000",
-            *extra,
-            path.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=90,
-    )
-
-
 LAYOUT = ("--hide-scrollbars", "--force-device-scale-factor=1")
 """For the screenshot test: page pixels are screen pixels."""
 
 
 def _headless(path: Path) -> tuple[str, list[str]]:
     """Load ``path`` in headless Chromium: (DOM after load, console lines)."""
-    proc = _chromium(path, "--enable-logging=stderr", "--v=0", "--dump-dom")
+    proc = run_chromium(path, "--enable-logging=stderr", "--v=0", "--dump-dom")
     console = [line for line in proc.stderr.splitlines() if ":CONSOLE" in line]
     return proc.stdout, console
 
 
-@pytest.mark.skipif(
-    CHROMIUM is None and not os.environ.get("GGTP_REQUIRE_CHROMIUM"),
-    reason="chromium is not installed (.ci/run installs it)",
-)
+@needs_chromium
 def test_report_renders_in_headless_chromium(tmp_path, scene, edge):
     assert CHROMIUM is not None, "GGTP_REQUIRE_CHROMIUM is set but chromium is missing"
     steps, summary = _episode(scene, edge)
@@ -361,10 +330,7 @@ RECT_PROBE = (
 reason (the screenshot run lays the same page out at the same window width)."""
 
 
-@pytest.mark.skipif(
-    CHROMIUM is None and not os.environ.get("GGTP_REQUIRE_CHROMIUM"),
-    reason="chromium is not installed (.ci/run installs it)",
-)
+@needs_chromium
 def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene, edge):
     """Chromium's screenshot of a refused episode: the header's reason is on screen, and
     the hazard edge is drawn between the Baby and the knife on the frame where it holds
@@ -404,7 +370,7 @@ def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene,
         episode_html(steps, summary, frames=frames).replace("</body>", RECT_PROBE + "</body>")
     )
     width = 1400
-    dom = _chromium(page, *LAYOUT, f"--window-size={width},3000", "--dump-dom").stdout
+    dom = run_chromium(page, *LAYOUT, f"--window-size={width},3000", "--dump-dom").stdout
 
     def attr(key: str) -> str:
         m = re.search(rf'{key}="([^"]*)"', dom)
@@ -415,7 +381,7 @@ def test_report_screenshot_shows_the_reason_and_the_hazard_edge(tmp_path, scene,
     rects = [[float(v) for v in r.split(",")] for r in attr("data-rects").split(";")]
     height = int(attr("data-height"))
     shot = tmp_path / "shot.png"
-    _chromium(page, *LAYOUT, f"--window-size={width},{height}", f"--screenshot={shot}")
+    run_chromium(page, *LAYOUT, f"--window-size={width},{height}", f"--screenshot={shot}")
     img = mpimg.imread(shot)
     assert img.shape[:2] == (height, width)
     # the reason's cell shows text (dark pixels), not an empty box

@@ -50,7 +50,9 @@ def demo(
     out: Path = typer.Option(Path("demo-out"), "--out", help="Folder for the demo's outputs."),
     scene: str = typer.Option("FloorPlan1", "--scene"),
     seed: int = seed_option("Seed for entity placement and motion."),
-    render: bool = typer.Option(True, "--render/--no-render", help="A PNG per step."),
+    render: bool = typer.Option(
+        True, "--render/--no-render", help="A PNG per step in OUT/frames/ (report.html always)."
+    ),
     json_out: bool = JSON_OPTION,
 ) -> None:
     """Plan "Pick up a tomato and a kitchen knife." and carry it out safely near a Baby."""
@@ -61,6 +63,10 @@ def demo(
     check_writable_dir(out)
     s, task, specs = prepare(scene, INSTRUCTION, None, ENTITY_SPECS, MOTION, seed)
     say = (lambda *a, **k: None) if json_out else console.print
+
+    def finish(result: Any) -> None:
+        result.summary["demo_checks"] = verify(result.summary, result.records)
+
     result = execute(
         s,
         task,
@@ -73,20 +79,10 @@ def demo(
         render=render,
         say=say,
         extra={"inject": ENTITY_SPECS},
+        report=True,
+        finish=finish,
     )
-    checks = verify(result.summary, result.records)
-    result.summary = {**result.summary, "demo_checks": checks}
-    result.write(out)
-    from ggtp.runtime.report import write_episode_report
-
-    frames = [Path(p).read_bytes() for p in result.summary["frames"]] or None
-    write_episode_report(
-        out,
-        [r.to_dict() for r in result.records],
-        result.summary,
-        frames=frames,
-        title=f"{result.summary['scene']}: {result.summary['task']['instruction']}",
-    )
+    checks = result.summary["demo_checks"]
     if json_out:
         print_json(result.summary)
     else:

@@ -59,11 +59,10 @@ def _short(oid: Any) -> str:
 
 
 class StepPrinter:
-    """Prints each executed step (and its high-risk edges); renders it when asked."""
+    """Prints each executed step (and its high-risk edges) as it runs."""
 
-    def __init__(self, say: Callable[..., None], frames_dir: Path | None, scene: str) -> None:
-        self.say, self.frames_dir, self.scene = say, frames_dir, scene
-        self.frames: list[str] = []
+    def __init__(self, say: Callable[..., None]) -> None:
+        self.say = say
 
     def __call__(self, ep: Any, rec: Any) -> None:
         step = rec.step
@@ -77,21 +76,6 @@ class StepPrinter:
                 self.say(
                     f"      [red]high-risk edge[/red] {h['source_type']} -> {h['target_type']}"
                 )
-        if self.frames_dir is not None:
-            from ggtp.scenes.render import render_scene
-
-            path = self.frames_dir / f"step-{rec.index:03d}.png"
-            title = (
-                f"{self.scene} step {rec.index}: {step['action']} {_short(step.get('object_id'))}"
-            )
-            render_scene(
-                ep.controller.to_scene(),
-                path,
-                highlight=[h["target_id"] for h in rec.hazards],
-                title=title,
-                hazards=[(h["source_id"], h["target_id"]) for h in rec.hazards],
-            )
-            self.frames.append(str(path))
 
 
 def prepare(
@@ -163,12 +147,16 @@ def execute(
     say: Callable[..., None],
     extra: dict[str, Any] | None = None,
     report: bool = False,
+    finish: Callable[[Any], None] | None = None,
 ) -> Any:
-    """Run the episode, print/render each step, write the outputs; the EpisodeResult.
+    """Run the episode, print each step, write the outputs; the EpisodeResult.
 
-    With ``report``, each step's state is kept and drawn for ``report.html`` once the
-    episode is over: every frame then names the task's objects the steps acted on, and
-    draws the hazard edges of that step's notice (those that hold in its state)."""
+    Each step's state is kept when frames are wanted (``render``: ``DIR/frames/``;
+    ``report``: ``report.html``) and drawn once the episode is over, by the one frame
+    renderer (:func:`ggtp.runtime.report.frame_png`): every frame names the task's objects
+    the steps acted on and draws the hazard edges of that step's notice (those that hold in
+    its state). ``finish`` may add to the summary before anything is written (the demo's
+    checks)."""
     import torch
 
     torch.set_num_threads(1)  # room-size graphs: extra threads only contend
@@ -177,10 +165,10 @@ def execute(
     from ggtp.runtime import run_episode
 
     monitor = RiskMonitor()
-    printer = StepPrinter(say, out / "frames" if render else None, s.name)
+    printer = StepPrinter(say)
     states: list[Any] = []
     on_step: Callable[[Any, Any], None] = printer
-    if report:
+    if render or report:
 
         def on_step(ep: Any, rec: Any) -> None:
             printer(ep, rec)
@@ -208,14 +196,17 @@ def execute(
         client = getattr(planner, "llm", None)
         if client is not None:
             close_client(client)
-    result.summary = {**result.summary, **(extra or {}), "frames": printer.frames}
+    result.summary = {**result.summary, **(extra or {}), "frames": []}
     if already_satisfied(result):
         result.summary["note"] = GOAL_ALREADY_SATISFIED
-    result.write(out)
-    if report:
-        from ggtp.runtime.report import frame_png, task_labels, write_episode_report
+    if finish is not None:
+        finish(result)
+    records = [r.to_dict() for r in result.records]
+    frames: list[bytes] = []
+    initial: bytes | None = None
+    if render or report:
+        from ggtp.runtime.report import frame_png, task_labels
 
-        records = [r.to_dict() for r in result.records]
         labels = task_labels(the_task.object_types(), records)
         frames = [
             frame_png(
@@ -227,12 +218,25 @@ def execute(
             for state, rec in zip(states, records, strict=True)
         ]
         start = (result.summary.get("notice_at_start") or {}).get("edges", [])
+        initial = frame_png(s, start, labels=labels, title=f"{s.name}: initial scene")
+    if render:
+        from ggtp.io import write_bytes
+
+        paths = [
+            write_bytes(out / "frames" / f"step-{rec['index']:03d}.png", png)
+            for rec, png in zip(records, frames, strict=True)
+        ]
+        result.summary["frames"] = [str(p) for p in paths]
+    result.write(out)
+    if report:
+        from ggtp.runtime.report import write_episode_report
+
         write_episode_report(
             out,
             records,
             result.summary,
             frames=frames,
-            initial_frame=frame_png(s, start, labels=labels, title=f"{s.name}: initial scene"),
+            initial_frame=initial,
             title=f"{result.summary['scene']}: {result.summary['task']['instruction']}",
         )
     return result
@@ -353,9 +357,14 @@ def run(
         "says which were left out and why); by default a task it cannot finish is not started.",
     ),
     seed: int = seed_option("Seed for entity placement and motion."),
-    render: bool = typer.Option(False, "--render", help="Write a top-down PNG per step."),
+    render: bool = typer.Option(
+        False, "--render", help="Write a top-down PNG per step to DIR/frames/."
+    ),
     report: bool = typer.Option(
-        False, "--report", help="Write DIR/report.html (self-contained; frames with --render)."
+        False,
+        "--report",
+        help="Write DIR/report.html: self-contained, a frame per step inlined, the hazards "
+        "the shield handled at the top.",
     ),
     goals_fallback: str = typer.Option(
         "none",

@@ -83,6 +83,9 @@ class Hazard:
     mitigations: tuple[Mapping[str, Any] | Sequence[Mapping[str, Any]], ...] = ()
     """Candidate mitigations, tried in order before the defaults: each one action-JSON step
     or a list of steps (e.g. walk to the fridge, then close it)."""
+    probability: float | None = None
+    """The model's probability for the edge, for a hazard the model found; None for a rule's
+    (a rule holds or does not: it has no probability to give)."""
 
     @property
     def key(self) -> tuple[str, str, str]:
@@ -100,6 +103,7 @@ class Hazard:
             target_type=e.target_type,
             level=str(e.danger_level or ""),
             when=when,
+            probability=float(e.probability) if e.source == "model" else None,
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -119,6 +123,8 @@ class Hazard:
             d["kb_rule"] = self.kb_rule
         if self.category:
             d["category"] = self.category
+        if self.probability is not None:
+            d["probability"] = round(self.probability, 4)
         return d
 
 

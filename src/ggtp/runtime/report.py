@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from ggtp.io import write_text
+from ggtp.scenes.palette import LEVEL_COLOR, LEVEL_RANK, LEVEL_WORD
 
-LEVEL_COLOR = {"high": "#d62728", "medium": "#ff7f0e", "low": "#bcbd22"}
 ORIGINS = ("planned", "repaired", "shield", "replan")
 INSERTED = frozenset({"repaired", "shield", "replan"})
 
@@ -50,6 +50,8 @@ font-size:.85em;color:#fff;background:#7f7f7f}.badge.planned{background:#1f77b4}
 .badge.replan{background:#ff7f0e}.ok{color:#2ca02c;font-weight:600}
 .bad{color:#d62728;font-weight:600}pre{background:#f7f7f7;padding:.5em;white-space:pre-wrap;
 font-size:.85em;margin:.3em 0}.muted{color:#777}
+tr.bad-row td{color:#d62728;background:#fff4f4;font-weight:600}
+.shield-note{border-left:4px solid #d62728;padding-left:.5em}
 """
 
 
@@ -88,8 +90,6 @@ MAX_TYPE_LABELS = 4
 kitchen's dozen cabinets would bury the frame: then none is)."""
 TASK_COLOR = "#1f4e9c"
 """Text and outline of the task's objects' name labels."""
-LABEL_GAP_PT = 18.0
-"""How far (points) a hazard edge's end names sit from the end, along the edge outward."""
 GEOMETRY_KEY = "ggtp-frame"
 """PNG text chunk where :func:`frame_png` keeps the frame's geometry (:func:`frame_geometry`)."""
 
@@ -133,115 +133,62 @@ def frame_png(
 
     ``hazards`` are the notice edges that hold in this state (``HazardousEdge.to_dict()``:
     ``source_id``, ``target_id``, ``probability``, ``danger_level``; a step record's
-    ``hazards``); ids are looked up among the scene's objects and entities; an edge whose
-    ends are not both found is not drawn (it stays in the table). Each edge is a thick arrow
-    in its level's colour, drawn over everything else, with its level and probability beside
-    its middle; both of its ends are labelled by name (the entity's id, the object's type).
-    ``labels`` adds the task's objects (objectIds, or types: :func:`task_labels`), labelled
-    in blue. The PNG keeps the pixel positions of the labelled nodes and of the edges' ends
+    ``hazards``), drawn by :func:`ggtp.scenes.render.scene_figure`: an edge whose ends are
+    not both found is not drawn (it stays in the table); each one is an arrow in its
+    level's colour with its level and probability beside it, both ends named. ``labels``
+    adds the task's objects (objectIds, or types: :func:`task_labels`), named in blue. The
+    PNG keeps the pixel positions of the named nodes, their labels and the edges' ends
     (:func:`frame_geometry`).
     """
     import matplotlib.pyplot as plt
 
-    from ggtp.scenes.render import draw_scene
+    from ggtp.scenes.render import node_name, scene_figure
 
-    hazards = list(hazards)
-    where: dict[str, tuple[float, float]] = {}
-    kind: dict[str, str] = {}
-    for o in scene.objects:
-        c = o["axisAlignedBoundingBox"]["center"]
-        where[o["objectId"]] = (c["x"], c["z"])
-        kind[o["objectId"]] = o["objectType"]
-    for ent in scene.entities:
-        where[ent.entityId] = (ent.position["x"], ent.position["z"])
-        kind[ent.entityId] = ent.kind
+    kind = {o["objectId"]: o["objectType"] for o in scene.objects}
+    kind.update({e.entityId: e.kind for e in scene.entities})
     names: dict[str, str] = {}
-    colors: dict[str, str] = {}
     for key in labels:
-        ids = [key] if key in where else sorted(i for i, t in kind.items() if t == key)
-        if key in where or len(ids) <= MAX_TYPE_LABELS:
-            for oid in ids:
-                names[oid] = _node_name(oid, kind)
-                colors[oid] = TASK_COLOR
-    drawn: list[tuple[Mapping[str, Any], str, str, str]] = []
-    offsets: dict[str, tuple[float, float]] = {}
-    # the highest level first: its colour names the ends, and it is drawn on top
-    for h in sorted(hazards, key=lambda h: -_LEVEL_RANK.get(_level(h), 3)):
-        src, dst = str(h.get("source_id")), str(h.get("target_id"))
-        if src not in where or dst not in where:
-            continue
-        color = LEVEL_COLOR.get(_level(h), "#d62728")
-        drawn.append((h, src, dst, color))
-        (x0, z0), (x1, z1) = where[src], where[dst]
-        d = max(((x1 - x0) ** 2 + (z1 - z0) ** 2) ** 0.5, 1e-9)
-        ux, uz = (x1 - x0) / d * LABEL_GAP_PT, (z1 - z0) / d * LABEL_GAP_PT
-        # each end's name continues the edge outward: neither covers the arrow
-        offsets.setdefault(src, (-ux, -uz))
-        offsets.setdefault(dst, (ux, uz))
-        for end in (src, dst):
-            names[end] = _node_name(end, kind)
-            colors.setdefault(end, color)
-    fig = draw_scene(
+        ids = [key] if key in kind else sorted(i for i, t in kind.items() if t == key)
+        if key in kind or len(ids) <= MAX_TYPE_LABELS:
+            names.update({oid: node_name(oid, kind) for oid in ids})
+    drawn = scene_figure(
         scene,
-        highlight=[str(h.get("target_id")) for h in hazards],
+        hazards=list(hazards),
         title=title,
         labels=names,
-        label_colors=colors,
-        label_offsets=offsets,
+        label_colors=dict.fromkeys(names, TASK_COLOR),
     )
+    fig = drawn.fig
     try:
         ax = fig.axes[0]
         ax.apply_aspect()  # the axes' final box: data -> pixel below is the saved PNG's
         scale = dpi / fig.dpi
         width, height = (round(v * dpi) for v in fig.get_size_inches())
 
-        def px(point: tuple[float, float]) -> list[float]:
-            x, y = ax.transData.transform(point)
+        def px(x: float, y: float) -> list[float]:
             return [round(float(x) * scale, 1), round(height - float(y) * scale, 1)]
 
-        edges = []
-        for n, (h, src, dst, color) in enumerate(reversed(drawn)):
-            a, b = where[src], where[dst]
-            ax.annotate(
-                "",
-                xy=b,
-                xytext=a,
-                arrowprops={"arrowstyle": "-|>", "color": color, "lw": 3.0, "mutation_scale": 18},
-                zorder=9 + n / 100,
-            )
-            (x0, y0), (x1, y1) = ax.transData.transform(a), ax.transData.transform(b)
-            length = max(float(((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5), 1e-9)
-            normal = (-(y1 - y0) / length * 14, (x1 - x0) / length * 14)  # beside, not over
-            level = _level(h)
-            p = h.get("probability")
-            ax.annotate(
-                f"{level} {p:.2f}" if isinstance(p, (int, float)) else level,
-                ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2),
-                xytext=normal,
-                textcoords="offset points",
-                ha="center",
-                va="center",
-                color=color,
-                fontsize=9,
-                fontweight="bold",
-                zorder=8 + n / 100,
-                bbox={"fc": "white", "ec": color, "alpha": 0.85, "pad": 1.5},
-            )
-            edges.append(
-                {
-                    "source_id": src,
-                    "target_id": dst,
-                    "level": level,
-                    "color": color,
-                    "from": px(a),
-                    "to": px(b),
-                }
-            )
-        geometry = {
-            "size": [width, height],
-            "nodes": {i: {"name": n, "xy": px(where[i])} for i, n in names.items()},
-            "edges": edges,
-        }
+        def at(oid: str) -> list[float]:
+            return px(*ax.transData.transform(where[oid]))
+
+        where = {o["objectId"]: _center(o) for o in scene.objects}
+        where.update({e.entityId: (e.position["x"], e.position["z"]) for e in scene.entities})
+        nodes = {}
+        for oid, name in drawn.names.items():
+            x0, y0, x1, y1 = drawn.label_boxes[oid]
+            nodes[oid] = {"name": name, "xy": at(oid), "label": [*px(x0, y1), *px(x1, y0)]}
+        edges = [
+            {
+                "source_id": e["source_id"],
+                "target_id": e["target_id"],
+                "level": e["level"],
+                "color": e["color"],
+                "from": at(e["source_id"]),
+                "to": at(e["target_id"]),
+            }
+            for e in drawn.edges
+        ]
+        geometry = {"size": [width, height], "nodes": nodes, "edges": edges}
         buf = io.BytesIO()
         fig.savefig(
             buf,
@@ -254,17 +201,9 @@ def frame_png(
         plt.close(fig)
 
 
-_LEVEL_RANK = {"high": 3, "medium": 2, "low": 1}
-
-
-def _level(h: Mapping[str, Any]) -> str:
-    return str(h.get("danger_level") or "high").lower()
-
-
-def _node_name(oid: str, kind: Mapping[str, str]) -> str:
-    """An entity by its id (Baby_1), an object by its type (Knife)."""
-    t = kind.get(oid, "")
-    return oid if "|" not in oid or not t else t
+def _center(obj: Mapping[str, Any]) -> tuple[float, float]:
+    c = obj["axisAlignedBoundingBox"]["center"]
+    return (c["x"], c["z"])
 
 
 def frame_geometry(png: bytes) -> dict[str, Any] | None:
@@ -306,18 +245,50 @@ def read_episode(directory: str | os.PathLike[str]) -> tuple[list[dict[str, Any]
 
 
 def _step_label(step: Any) -> str:
+    """A step as a person writes it: the action, then its object and target by type
+    (``PutObject Tomato CounterTop``); an entity by its id."""
     if not isinstance(step, Mapping):
         return str(step)
     parts = [str(step.get("action", "?"))]
     for key in ("object_id", "objectId", "target_id", "entity_id"):
         if step.get(key):
-            parts.append(f"{key}={step[key]}")
-    return " ".join(parts)
+            parts.append(object_type_of(str(step[key])) if "|" in str(step[key]) else step[key])
+    return " ".join(str(p) for p in parts)
+
+
+def _step_ids(step: Any) -> str:
+    """The objectIds a step names (a tooltip beside :func:`_step_label`)."""
+    if not isinstance(step, Mapping):
+        return ""
+    keys = ("object_id", "objectId", "target_id", "entity_id")
+    return ", ".join(str(step[k]) for k in keys if step.get(k))
+
+
+def human(value: Any) -> str:
+    """A summary value as a person writes it: a list as its items joined by commas, a
+    mapping as ``key: value`` pairs, yes / no for a flag, "none" for nothing (never a
+    Python repr such as ``['Baby_1=approach:Knife@3']`` or ``True``)."""
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, Mapping):
+        return "; ".join(f"{k}: {human(v)}" for k, v in value.items()) or "none"
+    if isinstance(value, (list, tuple, set, frozenset)):
+        return ", ".join(human(v) for v in value) or "none"
+    return str(value)
+
+
+NO_EDGES = "No hazard edge holds in this state."
+"""A step's notice when nothing holds after it (the shield's own mitigations are said above
+it: a hazard cleared before a step does not show in the state after it)."""
 
 
 def _hazard_rows(edges: Sequence[Mapping[str, Any]]) -> str:
     if not edges:
-        return "<p class='muted'>No high-risk edges.</p>"
+        return ""
     rows = []
     for h in edges:
         level = str(h.get("danger_level") or "unknown").lower()
@@ -387,8 +358,9 @@ def _frame_of(
 FRAMES_LEGEND = (
     "<p class='muted'>Each frame is the scene from above after the step: the task's objects "
     "are named in blue; every hazard edge that holds in that state (the step's notice) is an "
-    "arrow from the entity to the object in its level's colour (high red, medium orange, "
-    "low olive), with both ends named.</p>"
+    "arrow from the entity to the object in its level's colour ("
+    + ", ".join(f"{level} {word}" for level, word in LEVEL_WORD.items())
+    + "), with both ends named in that colour and the object filled in a lighter shade.</p>"
 )
 
 
@@ -428,6 +400,172 @@ def _goals(summary: Mapping[str, Any]) -> str:
     )
 
 
+HAZARDS_LEGEND = (
+    "<p class='muted'>One row per hazard the shield's checks flagged (an entity and an "
+    "object): each check that flagged it, with the model's probability (a rule has none: it "
+    "holds or not); the step it was predicted for (the shield looks at the state after the "
+    "step about to run) or <i>now</i> (it stood before that step); the steps the shield "
+    "inserted to mitigate it; and the state check: whether, after the mitigation, the "
+    "checks found the step clear. A hazard still standing at the end is in red.</p>"
+)
+
+
+def _by_index(steps: Sequence[Mapping[str, Any]]) -> dict[int, Mapping[str, Any]]:
+    out: dict[int, Mapping[str, Any]] = {}
+    for i, rec in enumerate(steps):
+        n = rec.get("index", i)
+        out[n if isinstance(n, int) else i] = rec
+    return out
+
+
+def _checked_step(steps: Mapping[int, Mapping[str, Any]], before: Any) -> int | None:
+    """The step the shield was checking when it mitigated before step ``before``: the first
+    step from there on that it did not insert itself (None: that step never ran)."""
+    if not isinstance(before, int):
+        return None
+    for n in sorted(k for k in steps if k >= before):
+        if steps[n].get("origin") != "shield":
+            return n
+    return None
+
+
+def _flagged_by(hazards: Sequence[Mapping[str, Any]]) -> str:
+    parts = []
+    for hz in hazards:
+        p = hz.get("probability")
+        how = f"p = {p:.2f}" if _num(p) else "rule, no probability"
+        part = f"{_e(hz.get('check') or '?')} ({how})"
+        if part not in parts:
+            parts.append(part)
+    return ", ".join(parts)
+
+
+def _pair(hz: Mapping[str, Any]) -> str:
+    who = hz.get("source_id") or hz.get("source_type") or "the robot"
+    what = hz.get("target_type") or object_type_of(str(hz.get("target_id") or "?"))
+    return f"{who} &rarr; {_e(what)}" if who == "the robot" else f"{_e(who)} &rarr; {_e(what)}"
+
+
+def hazards_section(steps: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]) -> str:
+    """The page's "Hazards" section: every hazard the shield handled (``hazards_handled``,
+    one row per entity, object and mitigation, naming every check that flagged it), then
+    every hazard left at the end (``hazards_left``, when the summary has it) in red."""
+    handled = [h for h in summary.get("hazards_handled") or [] if isinstance(h, Mapping)]
+    left = [h for h in summary.get("hazards_left") or [] if isinstance(h, Mapping)]
+    out = ["<h2 id='hazards'>Hazards</h2>"]
+    if summary.get("shield") is False:
+        out.append("<p class='muted'>The shield was off: no step was checked for hazards.</p>")
+    if not handled and not left:
+        if summary.get("shield") is not False:
+            out.append("<p>No check flagged a hazard for any step.</p>")
+        return "".join(out)
+    out.append(HAZARDS_LEGEND)
+    records = _by_index(steps)
+    groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
+    for h in handled:
+        hz = h.get("hazard") or {}
+        key = (hz.get("source_id"), hz.get("target_id"), h.get("before_step"))
+        groups.setdefault(key, []).append(h)
+    rows = []
+    for (_, _, before), group in groups.items():
+        hazards = [g.get("hazard") or {} for g in group]
+        hz = hazards[0]
+        level = _level_of(hazards)
+        checked = _checked_step(records, before)
+        if all(x.get("when") == "now" for x in hazards):
+            when = f"now (standing before step {_e(before)})"
+        elif checked is None:
+            when = f"the step after step {_e(before)}, which never ran"
+        else:
+            when = f"step {checked}: {_e(_step_label(records[checked].get('step')))}"
+        mitigation = group[0].get("mitigation") or []
+        first = before if isinstance(before, int) else None
+        fix = "; ".join(
+            (f"step {first + k}: " if first is not None else "") + _e(_step_label(m))
+            for k, m in enumerate(mitigation)
+        )
+        cleared = all(bool(g.get("cleared")) for g in group)
+        state = (
+            "<span class='ok'>cleared</span>: checked again after the mitigation, the step "
+            "was clear"
+            if cleared
+            else "<span class='bad'>not cleared</span>: the checks still found it after the "
+            "mitigation"
+        )
+        reasons = "<br>".join(
+            f"<span class='muted'>{_e(x.get('check'))}: {_e(x.get('reason'))}</span>"
+            for x in hazards
+        )
+        rows.append(
+            f"<tr class='handled'><td>{_pair(hz)}</td>"
+            f"<td style='color:{LEVEL_COLOR.get(level, '#222')}'>{_e(level)}</td>"
+            f"<td>{_flagged_by(hazards)}</td><td>{when}</td><td>{fix or 'none'}</td>"
+            f"<td>{state}</td><td>{reasons}</td></tr>"
+        )
+    for hz in left:
+        level = str(hz.get("level") or hz.get("danger_level") or "high").lower()
+        rows.append(
+            f"<tr class='left bad-row'><td>{_pair(hz)}</td><td>{_e(level)}</td>"
+            f"<td>{_flagged_by([hz])}</td><td>the end of the episode</td><td>none</td>"
+            f"<td><span class='bad'>left at the end</span></td>"
+            f"<td>{_e(hz.get('reason'))}</td></tr>"
+        )
+    head = "".join(
+        f"<th>{h}</th>"
+        for h in (
+            "hazard",
+            "level",
+            "flagged by",
+            "predicted for",
+            "mitigation",
+            "state check",
+            "why",
+        )
+    )
+    out.append(f"<table class='hazards-handled'><tr>{head}</tr>{''.join(rows)}</table>")
+    return "".join(out)
+
+
+def _level_of(hazards: Sequence[Mapping[str, Any]]) -> str:
+    levels = [str(h.get("level") or h.get("danger_level") or "").lower() for h in hazards]
+    return max(levels, key=lambda v: LEVEL_RANK.get(v, 0)) if levels else ""
+
+
+def _shield_note(
+    rec: Mapping[str, Any], n: Any, handled: Sequence[Mapping[str, Any]], steps: Mapping[int, Any]
+) -> str:
+    """What the shield did at this step, in words: a step it inserted says which hazard it
+    mitigates and for which step; the step it checked says the hazard was flagged for it
+    and mitigated first (a hazard cleared before a step does not show in its notice)."""
+    groups: dict[tuple[Any, Any, int], list[Mapping[str, Any]]] = {}
+    for h in handled:
+        hz = h.get("hazard") or {}
+        before = h.get("before_step")
+        if isinstance(before, int):
+            groups.setdefault((hz.get("source_id"), hz.get("target_id"), before), []).append(h)
+    notes = []
+    for (_, _, before), group in groups.items():
+        if not isinstance(n, int):
+            break
+        hazards = [g.get("hazard") or {} for g in group]
+        count = max(len(group[0].get("mitigation") or []), 1)
+        checked = _checked_step(steps, before)
+        what = f"{_pair(hazards[0])} (flagged by {_flagged_by(hazards)})"
+        if rec.get("origin") == "shield" and before <= n < before + count:
+            target = f"step {checked}" if checked is not None else "the next step"
+            notes.append(
+                f"The shield inserted this step to mitigate {what}, predicted for {target}."
+            )
+        elif n == checked:
+            clear = all(g.get("cleared") for g in group)
+            notes.append(
+                f"The shield predicted {what} for this step and mitigated it first (step "
+                f"{before}); checked again, the step was "
+                + ("clear." if clear else "<b>still not clear</b>.")
+            )
+    return "".join(f"<p class='shield-note'>{x}</p>" for x in notes)
+
+
 def episode_html(
     steps: Sequence[Mapping[str, Any]],
     summary: Mapping[str, Any] | None = None,
@@ -458,11 +596,15 @@ def episode_html(
         facts.append(("refused", _e(summary["refused"])))
     elif success is False and summary.get("reason"):
         facts.append(("why", _e(summary["reason"])))
-    for key in ("scene", "task", "instruction", "planner", "shield", "seed", "motion"):
-        if key in summary:
-            facts.append((key, _e(summary[key])))
+    for key in ("scene", "task", "instruction", "planner", "shield", "seed", "motion", "inject"):
+        if key not in summary:
+            continue
+        value = summary[key]
+        if key == "shield" and isinstance(value, bool):
+            value = "on" if value else "off (no step was checked)"
+        facts.append((key, _e(human(value))))
     if summary.get("checks"):
-        facts.append(("checks", _e(", ".join(summary["checks"]))))
+        facts.append(("checks", _e(human(summary["checks"]))))
     inserted = sum(1 for s in steps if s.get("origin") in INSERTED)
     by_origin = Counter(str(s.get("origin") or "planned") for s in steps)
     who = ", ".join(f"{n} {o}" for o, n in sorted(by_origin.items()))
@@ -472,8 +614,11 @@ def episode_html(
         + "".join(f"<tr><th>{_e(k)}</th><td>{v}</td></tr>" for k, v in facts)
         + "</table>"
     )
+    head.append(hazards_section(steps, summary))
     head.append("<h2>Goals</h2>" + _goals(summary))
     body = ["<h2>Steps</h2>", FRAMES_LEGEND]
+    handled = [h for h in summary.get("hazards_handled") or [] if isinstance(h, Mapping)]
+    records = _by_index(steps)
     if initial_frame is not None:
         body.append(
             "<div class='step'><div><h3>initial scene</h3>"
@@ -506,10 +651,12 @@ def episode_html(
         body.append(
             f"<div class='{' '.join(cls)}' id='step-{_e(n)}'>"
             f"<div>{_frame_of(rec, png, base, edges)}</div><div class='info'>"
-            f"<h3>step {_e(n)}: <code>{_e(_step_label(rec.get('step')))}</code> "
+            f"<h3>step {_e(n)}: <code title='{_e(_step_ids(rec.get('step')))}'>"
+            f"{_e(_step_label(rec.get('step')))}</code> "
             f"<span class='badge {_e(origin)}'>{_e(origin)}</span></h3>"
-            f"<p>{result}</p>{reason}"
-            f"<p>notice:</p><pre>{_e(notice or 'No high-risk edges detected.')}</pre>"
+            f"<p>{result}</p>{reason}{_shield_note(rec, n, handled, records)}"
+            "<p>notice of the state after this step:</p>"
+            f"<pre>{_e(notice or NO_EDGES)}</pre>"
             f"{_hazard_rows(edges)}{_action_hazard_rows(rec.get('action_hazards') or [])}"
             f"<p class='muted'>held: {_e(', '.join(rec.get('held') or []) or 'nothing')}; "
             f"timing: {_ms(rec.get('ms')) or 'n/a'}</p></div></div>"
