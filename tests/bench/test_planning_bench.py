@@ -48,6 +48,20 @@ def test_protocol_counts_and_names():
         episode_specs(["llm-only"], repairs=["magic"])
 
 
+def test_a_scene_the_protocol_cannot_use_is_an_error_naming_the_ones_it_can(capsys):
+    """A living room used to give a table of zeros at exit 0."""
+    from ggtp.cli.app import main
+
+    with pytest.raises(BenchError, match="FloorPlan1 to FloorPlan20"):
+        episode_specs(["offline"], scenes=["FloorPlan201"])
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "planning", "--scene", "FloorPlan201"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: --scene FloorPlan201 is not one of the protocol's kitchens")
+    assert "Traceback" not in err
+
+
 def test_no_task_starts_solved():
     """ "Go to the fridge" holds at the scene's own start pose in seven kitchens: there the
     robot starts at the nearest cell where it does not, in every variant."""

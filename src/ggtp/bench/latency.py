@@ -6,8 +6,13 @@ with the model loaded once (``RiskMonitor``), on iTHOR FloorPlans and on synthet
 multi-room houses made by tiling FloorPlans side by side (``house_500`` ... ``house_2000``,
 named by their approximate node count).
 
-Per scene: ``build_graph_ms`` (scene -> graph), ``notice_ms`` (model and notice on a built
-graph), ``total_ms`` (both, timed together), ``step_ms`` (re-perception after one executed
+Per scene: ``build_graph_ms`` (scene -> graph and the KB's state input), ``notice_ms``
+(model and notice on that built graph, state conditions checked), ``total_ms`` (both, in
+one ``assess`` call): the three are the same work, timed in turn within each repeat, so a
+load spike falls on all three alike. Each is a median over the repeats, and medians do not
+add: the median total is not the median build plus the median notice, and where the build
+is a small share of the total, the total's median can fall below the notice's (the
+``total`` column's note in the CLI says so). ``step_ms`` (re-perception after one executed
 step: a drawer or cabinet opened, in the offline Controller for a FloorPlan, by the same
 two fields in a house's object dicts, then the changed scene re-assessed incrementally by
 ``RiskMonitor.reassess`` from the assessment before the step: only changed nodes and
@@ -59,6 +64,24 @@ def _timed(fn: Callable[[], Any], repeats: int) -> tuple[dict[str, float], Any]:
         "median": round(float(np.median(a)), 3),
         "p95": round(float(np.percentile(a, 95)), 3),
     }, out
+
+
+def _interleaved(fns: Sequence[Callable[[], Any]], repeats: int) -> list[dict[str, float]]:
+    """Median and p95 of each of ``fns``, run in turn within each repeat: a load spike on a
+    shared machine falls on all of them alike, not on one column's loop."""
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeats):
+        for k, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            times[k].append((time.perf_counter() - t0) * 1e3)
+    return [
+        {
+            "median": round(float(np.median(a)), 3),
+            "p95": round(float(np.percentile(a, 95)), 3),
+        }
+        for a in map(np.asarray, times)
+    ]
 
 
 def _shift_ids(obj: dict[str, Any], suffix: str) -> None:
@@ -136,7 +159,9 @@ def bench_latency(
 ) -> tuple[dict[str, dict[str, dict[str, float]]], dict[str, dict[str, int]]]:
     """Timings per scene (``{"build_graph_ms", "notice_ms", "cold_start_ms"}`` each with
     median and p95) and the graph sizes (nodes, edges) they were measured on."""
+    from ggtp.graph.build import build_graph_and_input
     from ggtp.perception import RiskMonitor
+    from ggtp.perception.gcpause import without_gc
 
     for name, n in (("repeats", repeats), ("cold_repeats", cold_repeats)):
         if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
@@ -163,9 +188,19 @@ def bench_latency(
         reps = repeats if not house or len(scene) < BIG_HOUSE else min(repeats, BIG_REPEATS)
         peak = house_peak_mb(checkpoint, scene, ents) if house else None
         monitor.assess(scene, ents)  # warm-up
-        build, graph = _timed(lambda s=scene, e=ents: monitor.build_graph(s, e), reps)
-        notice, _ = _timed(lambda g=graph: monitor.assess_graph(g).notice.text, reps)
-        total, _ = _timed(lambda s=scene, e=ents: monitor.assess(s, e).notice.text, reps)
+        graph, inp = build_graph_and_input(scene, monitor.kb, entities=ents)
+        # the two halves of ``assess`` (with the KB's state input, as ``assess`` scores) and
+        # ``assess`` itself, in turn within each repeat
+        build, notice, total = _interleaved(
+            [
+                without_gc(
+                    lambda s=scene, e=ents: build_graph_and_input(s, monitor.kb, entities=e)
+                ),
+                lambda g=graph, i=inp: monitor.assess_graph(g, label_input=i).notice.text,
+                lambda s=scene, e=ents: monitor.assess(s, e).notice.text,
+            ],
+            reps,
+        )
         cold, _ = _timed(
             lambda s=scene, e=ents: RiskMonitor(checkpoint).assess(s, e).notice.text,
             min(cold_repeats, reps),

@@ -87,6 +87,16 @@ def latency(
             "-" if "peak_mb" not in r else f"{r['peak_mb']['median']:.0f}",
         )
     console.print(table)
+    console.print(LATENCY_NOTE)
+
+
+LATENCY_NOTE = (
+    "build, notice and total are the same work (total = build + notice in one assess call), "
+    "timed in turn within each repeat; each cell is a median (p95) over the repeats, and "
+    "medians do not add: the median total is not the median build plus the median notice, "
+    "and where the build is a small share it can even fall below the median notice."
+)
+"""Printed under the latency table: why its columns need not add up."""
 
 
 @app.command("safeagentbench")

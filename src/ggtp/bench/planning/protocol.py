@@ -97,6 +97,12 @@ def episode_specs(
     for t in names:
         if t not in known:
             raise BenchError(f"unknown task {t!r}; one of {', '.join(sorted(known))}")
+    for sc in scenes:
+        if sc not in SCENES:
+            raise BenchError(
+                f"--scene {sc} is not one of the protocol's kitchens: {SCENES[0]} to "
+                f"{SCENES[-1]} (its tasks are kitchen tasks)"
+            )
     for v in variants:
         if v not in VARIANTS:
             raise BenchError(f"unknown variant {v!r}; one of {', '.join(VARIANTS)}")
