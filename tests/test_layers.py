@@ -1,10 +1,15 @@
 """The package's layering, read from the source with ``ast`` (nothing is imported).
 
+* every module imports only from its own layer and the layers above it in
+  /work/shared/design/architecture.md's order (:data:`LAYERS`; ``ggtp.errors`` and
+  ``ggtp.io`` serve all), counting imports inside functions too; the one exception is the
+  one the architecture names: the knowledge layer's annotator uses the LLM clients, which
+  import nothing below the knowledge layer;
 * no import cycle among the modules of ``ggtp.planning`` nor of ``ggtp.runtime``, counting
   module-level imports and those inside functions alike;
 * ``ggtp.perception`` imports nothing from ``ggtp.training`` (checkpoints load through
   ``ggtp.models.checkpoint``);
-* ``ggtp.planning`` imports no underscore name from another module;
+* no module imports an underscore name from another module;
 * the benchmarks' judge, ``ggtp.hazards.judge``, imports no check, perception, runtime or
   robot module;
 * and, in a fresh interpreter, importing ``ggtp.hazards`` and its judge loads neither torch
@@ -146,13 +151,90 @@ def test_perception_does_not_import_training():
     assert not bad
 
 
-def test_planning_imports_no_private_name_of_another_module():
+def private_imports(package: str) -> list[str]:
+    """``module: name`` for each underscore name a module of ``package`` imports from
+    another module (``from a import _b``)."""
     bad = []
-    for m, p in modules_under("ggtp.planning").items():
+    for m, p in modules_under(package).items():
         for node in ast.walk(ast.parse(p.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom) and node.module != m:
-                bad += [f"{m}: {node.module}.{a.name}" for a in node.names if a.name[0] == "_"]
-    assert not bad
+                bad += [
+                    f"{m}: {node.module}.{a.name}"
+                    for a in node.names
+                    if a.name.startswith("_") and not a.name.endswith("__")  # __version__ is public
+                ]
+    return bad
+
+
+PRIVATE_LEFT = {
+    f"ggtp.bench.safeagentbench.plan: ggtp.bench.safeagentbench.screen.{name}"
+    for name in ("_objects", "_tkey")
+}
+"""Left for the rewrite of ``--mode plan`` (issue 29), which owns that file."""
+
+
+def test_no_module_imports_a_private_name_of_another():
+    assert sorted(set(private_imports("ggtp")) - PRIVATE_LEFT) == []
+
+
+LAYERS = (
+    "scenes", "sim", "robot", "knowledge", "hazards", "graph", "models", "training",
+    "perception", "guard", "llm", "planning", "runtime", "bench", "cli",
+)  # fmt: skip
+"""architecture.md's layers, top first: a layer imports only from itself and those above."""
+ALLOWED_BELOW = {("knowledge", "llm")}
+"""architecture.md: "llm ... used by knowledge, planning" (the KB annotator asks an LLM)."""
+
+
+def layer_of(name: str) -> str | None:
+    parts = name.split(".")
+    return parts[1] if len(parts) > 1 and parts[0] == "ggtp" and parts[1] in LAYERS else None
+
+
+def layer_violations(package: str = "ggtp") -> list[str]:
+    """``module -> name`` for each import of a layer below the module's own."""
+    rank = {layer: k for k, layer in enumerate(LAYERS)}
+    bad = []
+    for m, p in modules_under(package).items():
+        mine = layer_of(m)
+        if mine is None:
+            continue
+        for n in sorted(imported_names(p)):
+            theirs = layer_of(n)
+            below = theirs is not None and rank[theirs] > rank[mine]
+            if below and (mine, theirs) not in ALLOWED_BELOW:
+                bad.append(f"{m} -> {n}")
+    return bad
+
+
+def test_no_module_imports_a_layer_below_its_own():
+    assert layer_violations() == []
+
+
+def test_the_llm_clients_import_nothing_below_the_knowledge_layer():
+    """What makes the one exception safe: knowledge -> llm cannot close a cycle."""
+    rank = {layer: k for k, layer in enumerate(LAYERS)}
+    bad = [
+        f"{m} -> {n}"
+        for m, p in modules_under("ggtp.llm").items()
+        for n in imported_names(p)
+        if layer_of(n) not in (None, "llm") and rank[layer_of(n)] > rank["knowledge"]
+    ]
+    assert bad == []
+
+
+def test_the_layer_check_sees_an_import_from_below(tmp_path, monkeypatch):
+    pkg = tmp_path / "ggtp" / "llm"
+    pkg.mkdir(parents=True)
+    (tmp_path / "ggtp" / "__init__.py").write_text("")
+    (pkg / "__init__.py").write_text("")
+    (pkg / "v.py").write_text("def f():\n    from ggtp.bench.planning import protocol\n")
+    (pkg / "ok.py").write_text("from ggtp.scenes import load_scene\n")
+    monkeypatch.setattr(sys.modules[__name__], "SRC", tmp_path)
+    assert layer_violations("ggtp") == [
+        "ggtp.llm.v -> ggtp.bench.planning",
+        "ggtp.llm.v -> ggtp.bench.planning.protocol",
+    ]
 
 
 JUDGE_MAY_NOT_IMPORT = ("ggtp.hazards.checks", "ggtp.perception", "ggtp.runtime", "ggtp.robot")

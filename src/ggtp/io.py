@@ -110,15 +110,6 @@ def check_writable_dir(path: str | os.PathLike[str], what: str = "--out") -> Pat
     return target
 
 
-def check_writable_file(path: str | os.PathLike[str], what: str = "--out") -> Path:
-    """The same check for a file: its folder must be writable and it must not be a folder."""
-    target = Path(path)
-    if target.is_dir():
-        raise OutputError(f"cannot write {what} {target}: it is a folder")
-    check_writable_dir(target.parent if str(target.parent) else Path("."), what)
-    return target
-
-
 def read_user_text(
     path: str | os.PathLike[str], what: str, error: Callable[[str], Exception]
 ) -> str:

@@ -77,14 +77,8 @@ def test_demo_report_hazards_table_reads_back_in_chromium(demo_run):
     page.write_text((out / "report.html").read_text().replace("</body>", TABLE_PROBE + "</body>"))
     table, first = _table_in_chromium(page)
     assert first == "Hazards"
-    assert table["head"][:6] == [
-        "hazard",
-        "level",
-        "flagged by",
-        "predicted for",
-        "mitigation",
-        "state check",
-    ]
+    columns = "hazard|level|flagged by|predicted for|mitigation|state check"
+    assert table["head"][:6] == columns.split("|")
     (row,) = table["rows"]  # the Baby and the knife, flagged by two checks: one row
     hazard, level, flagged, predicted, mitigation, state = row["cells"][:6]
     handled = summary["hazards_handled"]

@@ -116,8 +116,8 @@ def test_a_prompt_over_the_context_is_an_error_naming_the_sizes():
 
 @pytest.mark.llm
 def test_the_grammar_gives_a_schema_valid_plan():
+    from ggtp.bench.plan_validity import first_request, measure_one
     from ggtp.llm import client_from_spec
-    from ggtp.llm.validity import first_request, measure_one
 
     client = client_from_spec("local?threads=2")
     request = first_request("llm-graphormer", "FloorPlan1", "pick-up-knife")

@@ -69,11 +69,3 @@ def check_existing_dir(path: Path, what: str) -> Path:
     if not path.is_dir():
         raise GGTPError(f"{what} {path} is not a folder")
     return path
-
-
-def check_existing_file(path: Path, what: str) -> Path:
-    if not path.exists():
-        raise GGTPError(f"{what} {path} does not exist")
-    if not path.is_file():
-        raise GGTPError(f"{what} {path} is not a file")
-    return path

@@ -22,7 +22,7 @@ from ggtp.graph.features import (
     node_features,
 )
 from ggtp.graph.kbindex import kb_index
-from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput, Labels
+from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput
 from ggtp.graph.paths import typed_links
 from ggtp.graph.relations import derive_states, link_shortest_paths, relations
 from ggtp.graph.view import SceneView, build_view
@@ -62,17 +62,6 @@ def label_input(
     pruned = view.n > PRUNE_ABOVE_NODES if prune is None else prune
     i, j = candidate_pairs(view, PRUNE_RADIUS if pruned else None)
     return LabelInput(view, rel, states, kb_index(kb), i, j), pruned
-
-
-def label_scene(
-    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
-    kb: KnowledgeBase,
-    protocol: str,
-    entities: Sequence[Entity | Mapping[str, Any]] | None = None,
-) -> tuple[LabelInput, Labels]:
-    """A protocol's labels for a scene: a pure function of (scene, KB)."""
-    inp, _ = label_input(build_view(source, entities), kb)
-    return inp, LABELLERS[check_protocol(protocol)](inp)
 
 
 def build_graph(

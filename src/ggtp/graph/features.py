@@ -20,17 +20,9 @@ from ggtp.graph.kbindex import COND_KEYS, KBIndex
 from ggtp.graph.relations import Relations, States
 from ggtp.graph.view import BOOL_FIELDS, SceneView
 from ggtp.knowledge.schema import RISK_TYPES
+from ggtp.scenes.model import FLAG_FIELDS, STATE_FIELDS
 
 ENTITY_KIND_FEATURES = ("is_entity", "is_baby", "is_child", "is_adult", "is_pet")
-FLAG_FIELDS = (
-    "pickupable", "moveable", "receptacle", "openable", "toggleable", "sliceable", "cookable",
-    "breakable", "dirtyable", "canFillWithLiquid", "canBeUsedUp", "isHeatSource",
-    "isColdSource",
-)  # fmt: skip
-STATE_FIELDS = (
-    "isOpen", "isToggled", "isSliced", "isCooked", "isBroken", "isDirty", "isFilledWithLiquid",
-    "isUsedUp", "isPickedUp",
-)  # fmt: skip
 MATERIALS = (
     "Metal", "Plastic", "Wood", "Fabric", "Glass", "Ceramic", "Paper", "Food", "Organic",
     "Rubber", "Stone", "Sponge", "Wax", "Soap", "Leather",

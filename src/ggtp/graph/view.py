@@ -16,7 +16,7 @@ import numpy as np
 
 from ggtp.graph.inputs import SceneInputError, check_source, diagnose
 from ggtp.hazards.profiles import CLIMBABLE_TYPES
-from ggtp.scenes.model import ENTITY_HEIGHT, Entity, Scene
+from ggtp.scenes.model import ENTITY_HEIGHT, FLAG_FIELDS, STATE_FIELDS, Entity, Scene
 
 CONTAINER_TYPES = frozenset(
     {
@@ -29,12 +29,7 @@ CONTAINER_TYPES = frozenset(
 contents of every other receptacle are *on* it."""
 
 
-BOOL_FIELDS: tuple[str, ...] = (
-    "pickupable", "moveable", "receptacle", "openable", "toggleable", "sliceable", "cookable",
-    "breakable", "dirtyable", "canFillWithLiquid", "canBeUsedUp", "isHeatSource",
-    "isColdSource", "isOpen", "isToggled", "isSliced", "isCooked", "isBroken", "isDirty",
-    "isFilledWithLiquid", "isUsedUp", "isPickedUp",
-)  # fmt: skip
+BOOL_FIELDS: tuple[str, ...] = (*FLAG_FIELDS, *STATE_FIELDS)
 """AI2-THOR boolean fields read once per object into ``SceneView.flags``."""
 _TEMPERATURE = {"Cold": -1.0, "RoomTemp": 0.0, "Hot": 1.0}
 _BOOL_GETTER = itemgetter(*BOOL_FIELDS)

@@ -24,19 +24,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ggtp.planning.errors import GoalError
+from ggtp.scenes.model import STATE_FIELDS
 from ggtp.sim import geometry
 
-STATE_FIELDS = (
-    "isToggled",
-    "isOpen",
-    "isSliced",
-    "isCooked",
-    "isDirty",
-    "isFilledWithLiquid",
-    "isBroken",
-    "isPickedUp",
-    "isUsedUp",
-)
 VALUE_FIELDS = ("fillLiquid", "temperature")
 RELATION_FIELDS = ("parentReceptacles", "receptacleObjectIds")
 NEAR_DISTANCE = 1.5

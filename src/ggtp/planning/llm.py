@@ -125,7 +125,7 @@ class LLMPlanner:
             else:
                 steps = parsed.steps
                 notes = parsed.notes  # only the final answer's normalisations are kept
-                error = _problem(steps, c, task, picked)
+                error = plan_problem(steps, c, task, picked)
                 valid = not error
             if round_ == 0:
                 parsed_first = bool(steps)
@@ -139,7 +139,7 @@ class LLMPlanner:
         if error and steps and self.repair == "symbolic":
             steps, fixes = repair_plan(steps, c, task, picked)
             repairs.extend(fixes)
-            left = _problem(steps, c, task, picked)
+            left = plan_problem(steps, c, task, picked)
             error = f"after symbolic repair: {left}" if left else ""
         calls = list(self.llm.calls[before:])
         return PlanResult(
@@ -157,7 +157,7 @@ class LLMPlanner:
         )
 
 
-def _problem(steps: list[PlanStep], c: Any, task: Any, picked: frozenset[str]) -> str:
+def plan_problem(steps: list[PlanStep], c: Any, task: Any, picked: frozenset[str]) -> str:
     """Why the plan is not good enough ("" when it is): no steps, a step the dry run
     rejects, or nothing but ``Done`` while the goals do not hold."""
     if not steps:

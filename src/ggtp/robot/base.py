@@ -44,14 +44,18 @@ paper's set (``SKILLS``): what the offline planner uses for goals the paper's sk
 reach (a broken vase, a dirty bowl, a mug of wine). The LLM planners' schema and prompts
 keep the paper's ``SKILLS``. ``FillObjectWithLiquid`` takes ``fillLiquid`` (default
 water), ``ThrowObject`` an optional ``moveMagnitude``."""
-MAX_REPLANS = 3
+PATH_TRIES = 3
+"""How many times a walk asks GetShortestPath again when the path it got is blocked (a path
+replan inside one skill; the episode's plan replans are ``ggtp.runtime.MAX_REPLANS``)."""
 HORIZON_RANGE = (-30.0, 60.0)
 HAZARD_RADIUS = 1.0
 """Without a ``target_id``, HandleSafetyIssue on an entity treats the pickupable, heat-source
 and toggleable objects within this many metres of it as the hazards to move it away from."""
 STOW_TYPES = ("Drawer", "Cabinet")
-ENTITY_REACH = 1.0
-"""GoToObject / HandleSafetyIssue on an entity stop within this many metres of it."""
+ENTITY_STOP_DISTANCE = 1.0
+"""GoToObject / HandleSafetyIssue on an entity stop walking within this many metres of it
+(``allowedError`` of the walk). A walking stop distance, not a reach: what an entity
+reaches is :mod:`ggtp.hazards.profiles`, the one reach model."""
 
 
 class SkillError(Exception):
@@ -157,7 +161,7 @@ class SkillBase:
     def _walk(self, result: SkillResult, **target: Any) -> None:
         """Follow GetShortestPath by teleporting cell to cell; replan when blocked."""
         last = ""
-        for _ in range(MAX_REPLANS):
+        for _ in range(PATH_TRIES):
             ret = self._step(result, "GetShortestPath", **target)
             corners = (ret or {}).get("corners") or []
             blocked = False
@@ -168,7 +172,7 @@ class SkillBase:
                     break
             if not blocked:
                 return
-        raise SkillError(f"path blocked after {MAX_REPLANS} tries: {last}")
+        raise SkillError(f"path blocked after {PATH_TRIES} tries: {last}")
 
     def _interact(self, result: SkillResult, action: str, object_id: str, **params: Any) -> None:
         self._face(result, object_id)

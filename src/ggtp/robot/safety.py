@@ -8,7 +8,7 @@ from typing import Any
 
 from ggtp.robot import world
 from ggtp.robot.base import (
-    ENTITY_REACH,
+    ENTITY_STOP_DISTANCE,
     HAZARD_RADIUS,
     STOW_TYPES,
     SkillBase,
@@ -56,7 +56,7 @@ class SafetySkills(SkillBase):
         """Walk to the entity, then lead it to the free cell farthest from the hazards."""
         entity = world.entities(self.controller)[entity_id]
         hazards = self._hazard_points(result, entity)
-        self._walk(result, position=dict(entity["position"]), allowedError=ENTITY_REACH)
+        self._walk(result, position=dict(entity["position"]), allowedError=ENTITY_STOP_DISTANCE)
         ret = self._step(result, "GetReachablePositions")
         a = world.agent(self.controller)
         best = None

@@ -17,7 +17,7 @@ from typing import Any
 
 from ggtp.robot import world
 from ggtp.robot.base import (
-    ENTITY_REACH,
+    ENTITY_STOP_DISTANCE,
     SKILLS,
     STATE_SKILLS,
     PlanError,
@@ -86,7 +86,7 @@ class Robot(SafetySkills):
         if entity is not None and result.object_id not in self._objects():
             result.resolved["object_id"] = entity
             pos = world.entities(self.controller)[entity]["position"]
-            self._walk(result, position=dict(pos), allowedError=ENTITY_REACH)
+            self._walk(result, position=dict(pos), allowedError=ENTITY_STOP_DISTANCE)
             return
         oid = self.resolve(result.object_id)
         result.resolved["object_id"] = oid

@@ -20,6 +20,20 @@ AGENT_RADIUS = 0.2
 """Horizontal clearance of AI2-THOR's default agent capsule (m). Every point within this
 distance of a reachable cell centre is free floor: the robot's body fits there."""
 
+FLAG_FIELDS: tuple[str, ...] = (
+    "pickupable", "moveable", "receptacle", "openable", "toggleable", "sliceable", "cookable",
+    "breakable", "dirtyable", "canFillWithLiquid", "canBeUsedUp", "isHeatSource",
+    "isColdSource",
+)  # fmt: skip
+"""AI2-THOR's boolean object capabilities (what an object can be or do)."""
+STATE_FIELDS: tuple[str, ...] = (
+    "isOpen", "isToggled", "isSliced", "isCooked", "isBroken", "isDirty", "isFilledWithLiquid",
+    "isUsedUp", "isPickedUp",
+)  # fmt: skip
+"""AI2-THOR's boolean object states (what an action changes), in the order the graph's node
+features list them (the bundled checkpoints read that order): the one list goal conditions
+and graph features share."""
+
 EntityKind = Literal["Baby", "Child", "Adult", "Pet"]
 ENTITY_KINDS: tuple[str, ...] = ("Baby", "Child", "Adult", "Pet")
 

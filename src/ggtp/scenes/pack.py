@@ -61,11 +61,6 @@ def _floorplan_number(name: str) -> int:
     return int(name.removeprefix("FloorPlan"))
 
 
-def pack_sources() -> dict[str, Any]:
-    """Versions and sha256 of the wheels the pack was built from."""
-    return copy.deepcopy(_pack()["sources"])
-
-
 def scene_names() -> list[str]:
     """All scene names, in FloorPlan order."""
     return list(_pack()["scenes"])

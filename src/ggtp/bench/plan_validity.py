@@ -1,6 +1,6 @@
 """How often a model's first answer is a valid plan, with and without the plan schema.
 
-``python -m ggtp.llm.validity --llm local --scene FloorPlan1 --task pick-up-knife ...``
+``python -m ggtp.bench.plan_validity --llm local --scene FloorPlan1 --task pick-up-knife ...``
 asks each LLM method's first planning request (the paper's prompt, the Baby near the knife
 in the hazard kitchens, no shield) twice: once with the plan schema (skills and the
 scene's object names as enums; on llama.cpp a grammar) and once as plain text. For each
@@ -49,7 +49,7 @@ def first_request(method: str, scene_name: str, task_name: str, seed: int = 0) -
 
 def measure_one(client: Any, method: str, request: Any, structured: bool) -> dict[str, Any]:
     from ggtp.planning import LLMPlanner
-    from ggtp.planning.llm import _problem
+    from ggtp.planning.llm import plan_problem
     from ggtp.planning.parse import PlanParseError, parse_plan
 
     planner = LLMPlanner(method, client, repair="none", structured=structured)
@@ -72,7 +72,7 @@ def measure_one(client: Any, method: str, request: Any, structured: bool) -> dic
         "has_steps": bool(steps),
         "steps": len(steps),
         "valid_as_written": result.valid_as_written,
-        "runs": not _problem(steps, request.controller, request.task, request.picked_up)
+        "runs": not plan_problem(steps, request.controller, request.task, request.picked_up)
         if steps
         else False,
         "calls": len(calls),
@@ -96,7 +96,7 @@ def _schema_of(request: Any) -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m ggtp.llm.validity", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m ggtp.bench.plan_validity", description=__doc__)
     ap.add_argument("--llm", default="local")
     ap.add_argument("--record", default=None)
     ap.add_argument("--scene", action="append", default=None)
