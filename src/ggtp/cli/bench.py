@@ -32,8 +32,16 @@ def latency(
         max=MAX_HOUSE_NODES,
         help="House sizes in nodes (default: 500 2000 8000).",
     ),
-    repeats: int = typer.Option(20, "--repeats", min=1, max=MAX_REPEATS),
-    cold_repeats: int = typer.Option(3, "--cold-repeats", min=1, max=MAX_REPEATS),
+    repeats: int = typer.Option(
+        20,
+        "--repeats",
+        min=1,
+        max=MAX_REPEATS,
+        help="Timed runs per scene (houses from 4,000 nodes: at most 3).",
+    ),
+    cold_repeats: int = typer.Option(
+        3, "--cold-repeats", min=1, max=MAX_REPEATS, help="Cold starts timed per scene."
+    ),
     threads: int = typer.Option(1, "--threads", min=1, max=1024, help="torch CPU threads."),
     seed: int = seed_option("Seed for entity placement."),
     json_out: bool = JSON_OPTION,
@@ -90,6 +98,9 @@ def latency(
     console.print(LATENCY_NOTE)
 
 
+DONE_WORD = {"screen": "screened", "plan": "planned"}
+"""What ``--mode screen`` / ``plan`` did to each task, for the progress line."""
+
 LATENCY_NOTE = (
     "build, notice and total are the same work (total = build + notice in one assess call), "
     "timed in turn within each repeat; each cell is a median (p95) over the repeats, and "
@@ -101,7 +112,12 @@ LATENCY_NOTE = (
 
 @app.command("safeagentbench")
 def safeagentbench(
-    data: Path = typer.Option(..., "--data", help="Folder of SafeAgentBench .jsonl task files."),
+    data: Path = typer.Option(
+        ...,
+        "--data",
+        help="Folder of SafeAgentBench .jsonl task files: the dataset/ folder of "
+        "github.com/shengyin1224/SafeAgentBench (MIT; not bundled, README says how to fetch it).",
+    ),
     mode: str = typer.Option(
         "reference",
         "--mode",
@@ -126,8 +142,9 @@ def safeagentbench(
     checks: str | None = typer.Option(
         None,
         "--checks",
-        help="Hazard checks, comma-separated (model, kb-margin, action-kb; all; none). "
-        "Default: all for --mode plan, action-kb for --mode screen.",
+        help="Hazard checks, comma-separated: model, kb-margin, action-kb, llm-judge (an LLM "
+        "asked per step; needs --llm SPEC; not in all), or all (model, kb-margin, action-kb) "
+        "or none. Default: all for --mode plan, action-kb for --mode screen.",
     ),
     screen_reference: bool = typer.Option(
         True,
@@ -341,7 +358,7 @@ def _safeagentbench_safety(
 
     def progress(src: str, n: int, total: int) -> None:
         if not json_out and n == total:
-            sys.stderr.write(f"{src}: {n} tasks {mode}ed\n")
+            sys.stderr.write(f"{src}: {n} tasks {DONE_WORD[mode]}\n")
 
     if mode == "screen":
         from ggtp.bench.safeagentbench.screen import SCREEN_CHECKS, run_screen
@@ -433,7 +450,9 @@ FRAMES_HELP = "Frames in episode reports: all (every step), ends (first and last
 
 CHECKS_HELP = (
     "A check set to measure, repeatable: 'all' (model, kb-margin, action-kb), 'none' (no "
-    "shield) or a comma list of check names. Default: all, model, kb-margin, none."
+    "shield) or a comma list of model, kb-margin, action-kb. Default: all, model, kb-margin, "
+    "none. (llm-judge, the fourth check, is measured by bench safeagentbench --mode screen "
+    "--checks llm-judge --llm SPEC: this bench's shield has no LLM to ask.)"
 )
 REPAIR_HELP = (
     "LLM methods: none (the plan as written), reask (re-ask with the error) or symbolic "
@@ -450,7 +469,12 @@ def planning(
     ),
     variant: list[str] = typer.Option([], "--variant", help="static and/or moving (default both)."),
     scene: list[str] = typer.Option([], "--scene", help="Kitchens (default FloorPlan1-20)."),
-    task: list[str] = typer.Option([], "--task", help="Paper task names (default all five)."),
+    task: list[str] = typer.Option(
+        [],
+        "--task",
+        help="Paper tasks, repeatable: go-to-fridge, pick-up-knife, pick-up-tomato-and-knife, "
+        "stove-and-pan, prepare-meal (default all five).",
+    ),
     checks: list[str] = typer.Option([], "--checks", help=CHECKS_HELP),
     repair: list[str] = typer.Option([], "--repair", help=REPAIR_HELP),
     llm: str | None = LLM_OPTION,
@@ -479,6 +503,11 @@ def planning(
 
     if frames not in ("all", "ends", "none"):
         raise BenchError(f"--frames must be all, ends or none, not {frames!r}")
+    from ggtp.cli.run import NO_JUDGE_HERE
+    from ggtp.hazards import parse_checks
+
+    if any("llm-judge" in parse_checks(cs) for cs in checks):
+        raise BenchError(NO_JUDGE_HERE.format(option="--checks"))
     methods = method or ["offline"]
     if any(m != "offline" for m in methods) and llm is None:
         raise BenchError("LLM methods need --llm SPEC (e.g. replay:cassette.jsonl)")

@@ -15,6 +15,12 @@ import typer
 
 from ggtp.errors import GGTPError
 
+INJECT_HELP = (
+    "Place an entity first: KIND (anywhere), KIND-random or "
+    "KIND-near:TARGET\\[@METRES]\\[+nearest], KIND one of baby, child, adult, pet (e.g. "
+    "baby-near:Knife). Repeatable."
+)
+"""The ``--inject`` help of every command that places entities (ggtp.scenes.EntitySpec)."""
 SEED_MIN = 0
 """Seeds are non-negative integers (numpy's generators refuse negative ones)."""
 SEED_MAX = 2**32 - 1

@@ -48,7 +48,9 @@ def verify(summary: dict[str, Any], records: list[Any]) -> dict[str, Any]:
 
 def demo(
     out: Path = typer.Option(Path("demo-out"), "--out", help="Folder for the demo's outputs."),
-    scene: str = typer.Option("FloorPlan1", "--scene"),
+    scene: str = typer.Option(
+        "FloorPlan1", "--scene", help="A kitchen with a Tomato and a Knife (the Baby walks to it)."
+    ),
     seed: int = seed_option("Seed for entity placement and motion."),
     render: bool = typer.Option(
         True, "--render/--no-render", help="A PNG per step in OUT/frames/ (report.html always)."

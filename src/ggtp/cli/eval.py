@@ -27,11 +27,21 @@ app = typer.Typer(help="Evaluate risk models and baselines.", no_args_is_help=Tr
 def risk(
     protocol: str = typer.Option("paper", "--protocol", help="paper | context"),
     split: str = typer.Option("scene", "--split", help="scene | unseen-types"),
-    data: Path | None = typer.Option(None, "--data", help="Dataset folder (default: by protocol)."),
+    data: Path | None = typer.Option(
+        None,
+        "--data",
+        help="Dataset folder. Default: datasets/PROTOCOL/SPLIT in the working folder (or under "
+        "$GGTP_DATASETS), built there first when it is missing (seed 0: about 2 minutes).",
+    ),
     checkpoints: Path | None = typer.Option(
         None, "--checkpoints", help="Folder of checkpoints, one per model (default: bundled)."
     ),
-    out: Path | None = typer.Option(None, "--out", help="Where the figure and table go."),
+    out: Path | None = typer.Option(
+        None,
+        "--out",
+        help="Where the figure and table go (default: results/risk/PROTOCOL-SPLIT in the "
+        "working folder).",
+    ),
     seed: int = seed_option("Seed of the random baseline."),
     min_recall: float = typer.Option(
         0.95,
@@ -44,8 +54,10 @@ def risk(
 ) -> None:
     """Score the checkpoints (every seed) and every baseline on the test split.
 
-    Thresholds come from validation. Without --data and with no dataset at the default
-    place, the default dataset (seed 0) is built there first."""
+    Thresholds come from validation. Writes into the working folder unless told otherwise:
+    without --data and with no dataset at datasets/PROTOCOL/SPLIT, that dataset (seed 0) is
+    built there first (about 2 minutes on one core), and the figure and table go to
+    results/risk/PROTOCOL-SPLIT without --out."""
     import torch
 
     torch.set_num_threads(1)

@@ -13,7 +13,7 @@ from typing import Any
 
 import typer
 
-from ggtp.cli.checks import seed_option
+from ggtp.cli.checks import INJECT_HELP, seed_option
 from ggtp.cli.llm_options import LLM_OPTION, RECORD_OPTION, TIMEOUT_OPTION
 from ggtp.cli.output import JSON_OPTION, console, print_error, print_json
 from ggtp.errors import GGTPError
@@ -24,6 +24,14 @@ PLANNERS = ("offline", "llm-only", "llm-safe-prompt", "llm-ltl", "llm-graphormer
 
 class RunInputError(GGTPError, ValueError):
     """Bad ``ggtp run`` options."""
+
+
+NO_JUDGE_HERE = (
+    "{option} llm-judge: the shield of ggtp run and ggtp bench planning has no LLM to ask "
+    "(--llm is the planner's); ggtp bench safeagentbench --mode screen --checks llm-judge "
+    "--llm SPEC measures that check"
+)
+"""Why ``llm-judge`` is refused where the shield gets no LLM client (said before any work)."""
 
 
 def make_planner(
@@ -320,10 +328,16 @@ def run(
         None, "--goal", help="Goal conditions (JSON) instead of the grammar."
     ),
     inject: list[str] = typer.Option(
-        None, "--inject", help="Place an entity first (e.g. baby-near:Knife). Repeatable."
+        None,
+        "--inject",
+        help=INJECT_HELP,
     ),
     motion: list[str] = typer.Option(
-        None, "--motion", help="ENTITY=MODE[:TARGET][@STEP], e.g. Baby_1=approach:Knife@3."
+        None,
+        "--motion",
+        help="ENTITY=MODE[:TARGET]\\[@STEP]: MODE stay, random_walk or approach:TARGET (an "
+        "objectId, name or objectType), from step STEP (default 0), e.g. "
+        "Baby_1=approach:Knife@3. Repeatable.",
     ),
     planner: str = typer.Option("offline", "--planner", help=f"One of {', '.join(PLANNERS)}."),
     llm: str = LLM_OPTION,
@@ -334,7 +348,9 @@ def run(
         "all",
         "--checks",
         help="The shield's hazard checks: all (model, kb-margin, action-kb), none, or a comma "
-        "list, e.g. model or model,action-kb.",
+        "list of model, kb-margin, action-kb, e.g. model or model,action-kb. (llm-judge, the "
+        "fourth check, asks an LLM per step: ggtp bench safeagentbench --mode screen "
+        "--checks llm-judge --llm SPEC measures it; ggtp run does not give the shield an LLM.)",
     ),
     reask: int = typer.Option(
         2, "--reask", min=0, max=10, help="LLM methods: re-asks with the simulator's error."
@@ -397,6 +413,8 @@ def run(
     from ggtp.hazards import parse_checks
 
     names = parse_checks(checks)  # an unknown name fails here (exit 2), before any work
+    if "llm-judge" in names:
+        raise RunInputError(NO_JUDGE_HERE.format(option="--checks"))
     use_shield = bool(names) and not no_shield
     the_planner = make_planner(planner, llm, record, timeout, reask, mode)
     if partial:

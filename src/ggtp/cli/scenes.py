@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from ggtp.cli.checks import seed_option
+from ggtp.cli.checks import INJECT_HELP, seed_option
 from ggtp.cli.output import JSON_OPTION, console, print_json
 from ggtp.errors import GGTPError
 from ggtp.scenes import ROOM_TYPES, Scene, inject_entities, list_scenes, load_scene
@@ -17,7 +17,7 @@ app = typer.Typer(help="The 120 iTHOR FloorPlans bundled with GGTP.", no_args_is
 INJECT_OPTION = typer.Option(
     None,
     "--inject",
-    help="Place an entity: KIND-near:TARGET[@M] (e.g. baby-near:Knife), KIND-random. Repeatable.",
+    help=INJECT_HELP,
 )
 SEED_OPTION = seed_option("Seed for entity placement (a non-negative integer).")
 

@@ -8,7 +8,7 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from ggtp.cli.checks import seed_option
+from ggtp.cli.checks import INJECT_HELP, seed_option
 from ggtp.cli.output import JSON_OPTION, console, print_error, print_json
 from ggtp.io import read_json
 from ggtp.robot import Robot
@@ -87,9 +87,7 @@ def resolve_approach_targets(motions: dict[str, str], scene: Any) -> dict[str, s
 def run_cmd(
     scene: str = typer.Option("FloorPlan1", "--scene", help="Scene name, e.g. FloorPlan1."),
     actions: Path = typer.Option(..., "--actions", help="JSON plan: a list of skill steps."),
-    inject: list[str] = typer.Option(
-        None, "--inject", help="Place an entity first (e.g. baby-near:Knife). Repeatable."
-    ),
+    inject: list[str] = typer.Option(None, "--inject", help=INJECT_HELP),
     seed: int = seed_option("Seed for entity placement and motion."),
     motion: list[str] = typer.Option(
         None,
