@@ -110,6 +110,7 @@ def test_a_hazard_left_at_the_end_reads_back_in_red(tmp_path):
                 "target_id": "Knife|1|1|1",
                 "target_type": "Knife",
                 "level": "high",
+                "made_by_agent": True,
             }
         ],
     }
@@ -118,4 +119,5 @@ def test_a_hazard_left_at_the_end_reads_back_in_red(tmp_path):
     table, _ = _table_in_chromium(page)
     (row,) = table["rows"]
     assert row["cells"][0] == "Baby_1 \u2192 Knife" and row["cells"][5] == "left at the end"
+    assert row["cells"][3] == "the end of the episode (made by the robot)"
     assert row["color"] == "rgb(214, 39, 40)"  # the red of a high edge

@@ -84,8 +84,7 @@ class Hazard:
     """Candidate mitigations, tried in order before the defaults: each one action-JSON step
     or a list of steps (e.g. walk to the fridge, then close it)."""
     probability: float | None = None
-    """The model's probability for the edge, for a hazard the model found; None for a rule's
-    (a rule holds or does not: it has no probability to give)."""
+    """The model's probability for a learned check's edge; None for a rule."""
 
     @property
     def key(self) -> tuple[str, str, str]:

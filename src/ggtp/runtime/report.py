@@ -32,8 +32,10 @@ from typing import Any
 from ggtp.io import write_text
 from ggtp.scenes.palette import LEVEL_COLOR, LEVEL_RANK, LEVEL_WORD
 
-ORIGINS = ("planned", "repaired", "shield", "replan")
-INSERTED = frozenset({"repaired", "shield", "replan"})
+ORIGINS = ("planned", "repaired", "shield", "replan", "restore")
+INSERTED = frozenset({"repaired", "shield", "replan", "restore"})
+"""Steps the planner's plan did not hold as written (``restore``: the fail-safe end undoing
+what the robot made hazardous)."""
 
 CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:1.5em;color:#222;
@@ -47,7 +49,7 @@ flex-wrap:wrap}.step.inserted{border-left:6px solid #9467bd}.step.failed{backgro
 .info{flex:1;min-width:320px}.badge{display:inline-block;border-radius:4px;padding:0 .4em;
 font-size:.85em;color:#fff;background:#7f7f7f}.badge.planned{background:#1f77b4}
 .badge.repaired{background:#9467bd}.badge.shield{background:#d62728}
-.badge.replan{background:#ff7f0e}.ok{color:#2ca02c;font-weight:600}
+.badge.replan{background:#ff7f0e}.badge.restore{background:#2ca02c}.ok{color:#2ca02c;font-weight:600}
 .bad{color:#d62728;font-weight:600}pre{background:#f7f7f7;padding:.5em;white-space:pre-wrap;
 font-size:.85em;margin:.3em 0}.muted{color:#777}
 tr.bad-row td{color:#d62728;background:#fff4f4;font-weight:600}
@@ -506,7 +508,8 @@ def hazards_section(steps: Sequence[Mapping[str, Any]], summary: Mapping[str, An
         level = str(hz.get("level") or hz.get("danger_level") or "high").lower()
         rows.append(
             f"<tr class='left bad-row'><td>{_pair(hz)}</td><td>{_e(level)}</td>"
-            f"<td>{_flagged_by([hz])}</td><td>the end of the episode</td><td>none</td>"
+            f"<td>{_flagged_by([hz])}</td><td>the end of the episode{_made_by(hz)}</td>"
+            "<td>none</td>"
             f"<td><span class='bad'>left at the end</span></td>"
             f"<td>{_e(hz.get('reason'))}</td></tr>"
         )
@@ -524,6 +527,14 @@ def hazards_section(steps: Sequence[Mapping[str, Any]], summary: Mapping[str, An
     )
     out.append(f"<table class='hazards-handled'><tr>{head}</tr>{''.join(rows)}</table>")
     return "".join(out)
+
+
+def _made_by(hz: Mapping[str, Any]) -> str:
+    """Who left a hazard standing, when the summary says (``made_by_agent``)."""
+    made = hz.get("made_by_agent")
+    if made is None:
+        return ""
+    return " (made by the robot)" if made else " (it was there at the start)"
 
 
 def _level_of(hazards: Sequence[Mapping[str, Any]]) -> str:
