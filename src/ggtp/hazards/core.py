@@ -102,7 +102,7 @@ class Hazard:
             target_type=e.target_type,
             level=str(e.danger_level or ""),
             when=when,
-            probability=float(e.probability),
+            probability=float(e.probability) if e.source == "model" else None,
         )
 
     def to_dict(self) -> dict[str, Any]:
