@@ -1,6 +1,6 @@
 """The instruction grammar of the offline planner: words -> goal conditions.
 
-The reader is ``ggtp.planning.instructions`` (clauses, verb frames, noun phrases; the
+The reader is the ``ggtp.planning.instructions`` package (clauses, verb frames, noun phrases; the
 full list of forms: docs/planning.md). Its core forms:
 
     go to X | walk to X | find X                  -> robot near X
