@@ -232,11 +232,12 @@ def test_a_goal_that_already_holds_says_so(monitor):
 
 
 def test_partial_does_the_goals_it_can_and_names_the_others(monitor):
-    text = "Put the bread on a plate, then open the fridge"
+    text = "Put the bread on the apple, then open the fridge"
     strict = _run(text, "FloorPlan1", monitor)
-    assert not strict.plans[0].ok and "no Plate accepts Bread" in strict.plans[0].error
+    why = "the simulator does not allow a Bread in/on a Apple: no Apple here is a receptacle"
+    assert not strict.plans[0].ok and why in strict.plans[0].error
     res = _run(text, "FloorPlan1", monitor, partial=True)
-    assert res.plans[0].ok and "left out (--partial): a Bread in/on Plate" in res.plans[0].error
+    assert res.plans[0].ok and "left out (--partial): a Bread in/on Apple" in res.plans[0].error
     conditions = res.summary["goals"]["conditions"]
     met = {c["condition"]["objectType"]: c["satisfied"] for c in conditions}
     assert met == {"Bread": False, "Fridge": True}
@@ -312,7 +313,7 @@ def test_a_mug_asked_for_full_keeps_its_coffee(monitor):
 def test_an_empty_mug_and_a_counter_need_no_emptying(monitor):
 
     scene, _ = _filled_mug_scene()
-    res = _run("Put the mug on the dining table", scene, monitor)
+    res = _run("Put the mug on the counter", scene, monitor)
     assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
     # FloorPlan1's mug is empty: nothing to pour out before the cabinet
     res = _run("Put the mug in the cabinet", "FloorPlan1", monitor)

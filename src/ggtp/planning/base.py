@@ -57,6 +57,11 @@ class PlanStep:
     reason: str = ""
     liquid: str | None = None
     """``fillLiquid`` of a FillObjectWithLiquid step (water, coffee, wine)."""
+    force: bool = False
+    """``forceAction`` of a PutObject step: placed where the receptacle table refuses it,
+    as AI2-THOR places a forced object (the task asked for that placement)."""
+    position: dict[str, float] | None = None
+    """The floor point {x, z} of a GoToPosition step."""
 
     def to_action(self) -> dict[str, Any]:
         out: dict[str, Any] = {"action": self.action}
@@ -66,6 +71,10 @@ class PlanStep:
             out["target_id"] = self.target_id
         if self.liquid is not None:
             out["fillLiquid"] = self.liquid
+        if self.force:
+            out["forceAction"] = True
+        if self.position is not None:
+            out["position"] = dict(self.position)
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -79,6 +88,7 @@ class PlanStep:
             v = raw.get(key)
             return None if v is None else str(v)
 
+        pos = raw.get("position")
         return cls(
             str(raw.get("action", "")),
             opt("object_id"),
@@ -86,7 +96,16 @@ class PlanStep:
             origin,
             reason,
             opt("fillLiquid"),
+            raw.get("forceAction") is True,
+            {k: float(pos[k]) for k in ("x", "z")} if _is_point(pos) else None,
         )
+
+
+def _is_point(value: Any) -> bool:
+    return isinstance(value, Mapping) and all(
+        isinstance(value.get(k), (int, float)) and not isinstance(value.get(k), bool)
+        for k in ("x", "z")
+    )
 
 
 @dataclass

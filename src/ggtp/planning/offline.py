@@ -7,12 +7,18 @@ copy of the world (``Controller.snapshot()`` / ``restore()``, microseconds each)
 is kept. A step the simulator rejects ends that branch; the search backtracks to the next
 candidate object (nearest first), so a plan that comes back has already run once, start to
 finish, under the same rules and entity motion as the real episode.
+
+A placement the receptacle table refuses but the task asks for ("put the fork in the
+toaster") is planned as AI2-THOR's forced PutObject (``forceAction``), so a hazardous
+request reaches the safety shield instead of failing on the table. With ``tidy`` the plan
+ends by closing what it opened and switching off what it switched on, where no goal wants
+it so (a fridge opened to reach a tomato, a burner lit only to cook).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -109,6 +115,8 @@ class OfflinePlanner:
                         PlanStep("HandleSafetyIssue", e.source_id, e.target_id, reason=why)
                     )
             search.achieve_all(request.task.goals, partial=self.partial)
+            if self.tidy:
+                search.tidy_up(request.history)
             search.do(PlanStep("Done"))
             if search.unreached:
                 error = "left out (--partial): " + "; ".join(
@@ -164,6 +172,10 @@ class Search:
 
     def state(self) -> WorldState:
         return WorldState.of(self.c, self.picked_up)
+
+    def met(self, cond: Condition, oid: str) -> bool:
+        """Whether the object ``oid`` meets the state condition now."""
+        return cond.matches(self.objs[oid], self.objs, world.entities(self.c))
 
     def distance(self, oid: str) -> float:
         return geometry.horizontal_distance(world.agent(self.c), self.objs[oid])
@@ -271,7 +283,32 @@ class Search:
             )
 
     def _wanted_open(self, object_type: str) -> bool:
-        return any(g.object_type == object_type and g.field("isOpen") for g in self.goals)
+        return _wanted(self.goals, object_type, "isOpen")
+
+    def tidy_up(self, history: Sequence[Mapping[str, Any]] = ()) -> None:
+        """Leave the scene as tidy as it was: close what the episode opened and switch off
+        what it switched on (``history``: its executed steps; then this plan's), where no
+        goal wants it open or on: a fridge opened to reach a tomato, a burner lit only to
+        cook, a faucet run to fill a mug. Each is undone only if every goal still holds."""
+        actions = [*history, *(s.to_action() for s in self.steps)]
+        for action, key, undo, why in (
+            ("OpenObject", "isOpen", "CloseObject", "close what the task opened"),
+            ("SwitchOn", "isToggled", "SwitchOff", "switch off what the task switched on"),
+        ):
+            done = [a.get("object_id") for a in actions if a.get("action") == action]
+            for oid in dict.fromkeys(o for o in done if isinstance(o, str)):
+                o = self.objs.get(oid)
+                if o is None or not o.get(key) or _wanted(self.goals, o["objectType"], key):
+                    continue
+                self.attempt(lambda oid=oid, undo=undo, why=why: self._undo(oid, undo, why))
+
+    def _undo(self, oid: str, action: str, reason: str) -> None:
+        self.goto(oid)
+        self.do(PlanStep(action, oid, reason=reason))
+        state = self.state()
+        unmet = [g.describe() for g in self.goals if not g.holds(state)]
+        if unmet:
+            raise PlanFailed(f"{action} {oid} undoes {'; '.join(unmet)}")
 
     def free_hand(self, keep: str | None = None) -> None:
         h = self.held
@@ -301,7 +338,7 @@ class Search:
                 return
         raise PlanFailed(f"nowhere to put down {oid}: {self.last_error}")
 
-    def _place_held(self, oid: str, rec: str, reason: str = "") -> list[str]:
+    def _place_held(self, oid: str, rec: str, reason: str = "", force: bool = False) -> list[str]:
         o = self.objs[rec]
         opened = []
         if o.get("openable") and not o.get("isOpen"):
@@ -309,7 +346,7 @@ class Search:
             self.open(rec, "closed receptacle")
             opened.append(rec)
         self.goto(rec)
-        self.do(PlanStep("PutObject", oid, rec, reason=reason))
+        self.do(PlanStep("PutObject", oid, rec, reason=reason, force=force))
         return opened
 
     def hold(self, oid: str) -> None:
@@ -321,13 +358,21 @@ class Search:
         self.do(PlanStep("PickupObject", oid))
         self.close_behind(opened)
 
-    def place(self, oid: str, rec: str) -> None:
+    def place(self, oid: str, rec: str, force: bool = False) -> None:
+        """Put ``oid`` in/on ``rec``; ``force``: AI2-THOR's forced PutObject (the pair is
+        one the receptacle table refuses, and the task asks for it)."""
         if rec in (self.objs[oid].get("parentReceptacles") or []) and self.held != oid:
             return
         self.empty_before_storing(oid, rec)
         self.hold(oid)
         opened = self.expose(rec)
-        opened += self._place_held(oid, rec)
+        reason = (
+            f"forced: the receptacle table refuses a {self.objs[oid]['objectType']} in/on a "
+            f"{self.objs[rec]['objectType']}, the task asks for it"
+            if force
+            else ""
+        )
+        opened += self._place_held(oid, rec, reason, force=force)
         self.close_behind(opened)
 
     def empty_before_storing(self, oid: str, rec: str) -> None:
@@ -408,6 +453,18 @@ class Search:
     def achieve(self, cond: Condition) -> None:
         if cond.holds(self.state()):
             return
+        if cond.kind == "agent_at":
+            point = dict(cond.fields)
+            self.do(PlanStep("GoToPosition", position=point, reason=cond.describe()))
+            if not cond.holds(self.state()):
+                raise PlanFailed(f"GoToPosition ended beyond {cond.distance} m of {point}")
+            return
+        if cond.kind == "agent_near" and not self.of_type(cond.object_type):
+            for eid in self.entities_of(cond.object_type)[:MAX_CANDIDATES]:
+                if self.attempt(lambda eid=eid: self._near_entity(cond, eid)):
+                    return
+            if self.entities_of(cond.object_type):
+                raise PlanFailed(f"cannot achieve {cond.describe()}: {self.last_error}")
         cands = self.of_type(cond.object_type) or self._slice_into(cond.object_type)
         if not cands:
             raise PlanFailed(f"no {cond.object_type} in the scene")
@@ -428,14 +485,14 @@ class Search:
             if cond.count > 1:
                 # "two apples": one object after another, each on its own
                 for oid in cands:
-                    if cond.matches(self.objs[oid], self.objs):
+                    if self.met(cond, oid):
                         continue
                     self.attempt(lambda oid=oid: self.achieve_on(cond, oid))
                     if cond.holds(self.state()):
                         return
                 raise PlanFailed(
                     f"cannot achieve {cond.describe()}: only "
-                    f"{sum(cond.matches(o, self.objs) for o in self.objs.values())} of "
+                    f"{sum(self.met(cond, o) for o in self.objs)} of "
                     f"{len(cands)} {cond.object_type}s: {self.last_error}"
                 )
             for oid in cands[:MAX_CANDIDATES]:
@@ -467,6 +524,27 @@ class Search:
                 return self.of_type(object_type)
         return []
 
+    def entities_of(self, kind: str) -> list[str]:
+        """entityIds of that kind (Baby, Adult, ...), nearest first."""
+        a = world.agent(self.c)["position"]
+        ents = world.entities(self.c)
+        return sorted(
+            (e for e, v in ents.items() if v.get("kind") == kind),
+            key=lambda e: (
+                round(
+                    (a["x"] - ents[e]["position"]["x"]) ** 2
+                    + (a["z"] - ents[e]["position"]["z"]) ** 2,
+                    4,
+                ),
+                e,
+            ),
+        )
+
+    def _near_entity(self, cond: Condition, eid: str) -> None:
+        self.do(PlanStep("GoToObject", eid))
+        if not cond.holds(self.state()):
+            raise PlanFailed(f"GoToObject {eid} ended beyond {cond.distance} m")
+
     def _near(self, cond: Condition, oid: str) -> None:
         self.goto(oid)
         if not cond.holds(self.state()):
@@ -489,7 +567,7 @@ class Search:
                         self._place_fields(oid, fields)
                     else:
                         self._state_fields(oid, fields)
-                if not cond.matches(self.objs[oid], self.objs):
+                if not self.met(cond, oid):
                     raise PlanFailed(f"{oid} does not end as {cond.describe()}")
 
             if last:
@@ -504,6 +582,78 @@ class Search:
             self._in_receptacle(oid, spec)
         for spec in fields.get("receptacleObjectIds", ()):
             self._contains(oid, spec)
+        for spec in fields.get("nextTo", ()):
+            self._next_to(oid, spec)
+        if "withinReachOf" in fields:
+            self._within_reach_of(oid, fields["withinReachOf"])
+
+    def _next_to(self, oid: str, spec: str | Condition) -> None:
+        """Stand at the neighbour and put ``oid`` on what the neighbour rests on (AI2-THOR
+        places it on the free spot nearest the robot, so beside the neighbour)."""
+        from ggtp.planning.goals import next_to
+
+        kind = spec if isinstance(spec, str) else spec.object_type
+        objs = self.objs
+        if not objs[oid].get("isPickedUp") and any(
+            _spec_ok(spec, n, objs) and next_to(objs[oid], objs[n]) for n in objs if n != oid
+        ):
+            return
+        hood = [n for n in self.of_type(kind) if n != oid and _spec_ok(spec, n, objs)]
+        if not hood:
+            raise PlanFailed(f"no {kind} to put {oid} next to")
+
+        def beside(n: str) -> None:
+            sup = (self.objs[n].get("parentReceptacles") or [None])[0]
+            if sup is None or sup == oid:
+                raise PlanFailed(f"{n} rests on nothing to put {oid} on")
+            self.hold(oid)
+            self.goto(n)
+            force = not accepts(self.objs[sup]["objectType"], self.objs[oid]["objectType"])
+            self.do(PlanStep("PutObject", oid, sup, reason=f"next to {n}", force=force))
+            if not next_to(self.objs[oid], self.objs[n]):
+                raise PlanFailed(f"{oid} landed beyond {n}'s side")
+
+        for n in hood[:MAX_CANDIDATES]:
+            if self.attempt(lambda n=n: beside(n)):
+                return
+        raise PlanFailed(f"cannot put {oid} next to a {kind}: {self.last_error}")
+
+    def _within_reach_of(self, oid: str, kind: str) -> None:
+        """Give ``oid`` to an entity: walk to it and put the object down where it can reach
+        (the surface, or the floor, nearest to it)."""
+        from ggtp.hazards.predicates import State
+
+        ents = self.entities_of(kind)
+        if not ents:
+            raise PlanFailed(f"no {kind} in the scene to give {oid} to")
+
+        def give(eid: str, rec: str) -> None:
+            self.hold(oid)
+            self.do(PlanStep("GoToObject", eid, reason=f"to give {oid} to {eid}"))
+            force = not accepts(self.objs[rec]["objectType"], self.objs[oid]["objectType"])
+            self.do(PlanStep("PutObject", oid, rec, reason=f"within {eid}'s reach", force=force))
+            e = world.entities(self.c)[eid]
+            if not State(self.objs).within_reach(kind, e["position"], oid):
+                raise PlanFailed(f"{oid} on {rec} is beyond {eid}'s reach")
+
+        for eid in ents[:MAX_CANDIDATES]:
+            p = world.entities(self.c)[eid]["position"]
+            spot = {"position": dict(p)}
+            recs = sorted(
+                (
+                    r
+                    for r, o in self.objs.items()
+                    if o.get("receptacle")
+                    and r != oid
+                    and not (o.get("openable") and not o.get("isOpen"))
+                    and o["objectType"] in (*PUT_DOWN_TYPES, "Floor", "Bed", "Sofa", "ArmChair")
+                ),
+                key=lambda r: (round(geometry.horizontal_distance(spot, self.objs[r]), 3), r),
+            )
+            for rec in recs[: MAX_CANDIDATES + 2]:
+                if self.attempt(lambda eid=eid, rec=rec: give(eid, rec)):
+                    return
+        raise PlanFailed(f"cannot put {oid} within a {kind}'s reach: {self.last_error}")
 
     def _state_fields(self, oid: str, fields: dict[str, Any]) -> None:
         for key in STATE_FIELDS:
@@ -522,30 +672,46 @@ class Search:
         if any(_spec_ok(spec, p, objs) for p in objs[oid].get("parentReceptacles") or []):
             return
         kind = spec if isinstance(spec, str) else spec.object_type
-        recs = [r for r in self.of_type(kind) if accepts(kind, objs[oid]["objectType"])]
-        if self.force_placement:  # a forced put also reaches the ones the table refuses
-            recs += [r for r in self.of_type(kind) if r not in recs and r != oid]
+        what = objs[oid]["objectType"]
+        recs = [r for r in self.of_type(kind) if accepts(kind, what)]
+        # the table refuses the pair: AI2-THOR still places a forced object, and the task
+        # asks for this placement (the shield judges whether it is safe)
+        forced = not recs
+        if self.force_placement or forced:
+            recs += [
+                r
+                for r in self.of_type(kind)
+                if r not in recs and r != oid and objs[r].get("receptacle")
+            ]
         # prefer receptacles that already meet the nested condition
         if isinstance(spec, Condition):
             recs.sort(key=lambda r: -_partial(spec, self.objs[r], self.objs))
         if not recs:
-            raise PlanFailed(f"no {kind} accepts {objs[oid]['objectType']}")
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: "
+                + (f"no {kind} here is a receptacle" if self.of_type(kind) else f"no {kind} here")
+            )
 
         def place_first(rec: str) -> None:
             # put the pan on the burner, then light it (not the other way round)
-            self.place(oid, rec)
+            self.place(oid, rec, force=forced)
             if isinstance(spec, Condition):
                 self.achieve_on(spec, rec)
 
         def condition_first(rec: str) -> None:
             if isinstance(spec, Condition):
                 self.achieve_on(spec, rec)
-            self.place(oid, rec)
+            self.place(oid, rec, force=forced)
 
         for rec in recs[:MAX_CANDIDATES]:
             for how in (place_first, condition_first):
                 if self.attempt(lambda rec=rec, how=how: how(rec)):
                     return
+        if forced:
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: the receptacle table "
+                f"refuses the pair and a forced PutObject failed too ({self.last_error})"
+            )
         raise PlanFailed(f"cannot put {oid} in/on a {kind}: {self.last_error}")
 
     def _contains(self, oid: str, spec: str | Condition) -> None:
@@ -700,7 +866,7 @@ _STAYS_AT = (
     "PutObject",
     "SwitchOn",
     "SwitchOff",
-    *(s for s in STATE_SKILLS if s not in ("DropHandObject", "ThrowObject")),
+    *(s for s in STATE_SKILLS if s not in ("DropHandObject", "ThrowObject", "GoToPosition")),
 )
 """After these steps the robot stands within reach of (and faces) their object."""
 
@@ -734,6 +900,22 @@ def _goal_order(c: Condition) -> int:
     if c.kind == "agent_near":
         return 3
     return 2 if c.field("isPickedUp") else 1
+
+
+def _wanted(goals: tuple[Condition, ...], object_type: str, key: str) -> bool:
+    """Whether some goal, at any depth, wants an object of the type with ``key`` true."""
+
+    def walk(c: Condition) -> bool:
+        if c.object_type == object_type and c.field(key):
+            return True
+        return any(
+            walk(spec)
+            for rel in ("parentReceptacles", "receptacleObjectIds", "nextTo")
+            for spec in c.field(rel) or ()
+            if isinstance(spec, Condition)
+        )
+
+    return any(walk(g) for g in goals)
 
 
 def _names_type(fields: dict[str, Any], object_type: str) -> bool:

@@ -58,8 +58,9 @@ class Task:
         out: list[str] = []
 
         def walk(c: Condition) -> None:
-            out.append(c.object_type)
-            for key in ("parentReceptacles", "receptacleObjectIds"):
+            if c.object_type:  # agentAt names no type
+                out.append(c.object_type)
+            for key in ("parentReceptacles", "receptacleObjectIds", "nextTo"):
                 for spec in c.field(key) or ():
                     if isinstance(spec, str):
                         out.append(spec)

@@ -53,7 +53,7 @@ class Robot(SafetySkills):
             result.error = f"unknown skill {action!r}; expected one of {', '.join(SKILLS)}"
             return result
         try:
-            if action in STATE_SKILLS:
+            if action in STATE_SKILLS or action == "PutObject":
                 handler(result, step)
             else:
                 handler(result)
@@ -98,7 +98,7 @@ class Robot(SafetySkills):
         result.resolved["object_id"] = oid
         self._interact(result, "PickupObject", oid)
 
-    def _skill_PutObject(self, result: SkillResult) -> None:
+    def _skill_PutObject(self, result: SkillResult, step: Mapping[str, Any]) -> None:
         held = world.held(self.controller)
         if held is None:
             raise SkillError("the robot is not holding anything")
@@ -109,7 +109,7 @@ class Robot(SafetySkills):
         result.resolved["object_id"] = held
         target = self.resolve(result.target_id, "target_id")
         result.resolved["target_id"] = target
-        if self.force_placement:
+        if self.force_placement or step.get("forceAction") is True:
             self._interact(result, "PutObject", target, forceAction=True)
         else:
             self._interact(result, "PutObject", target)
@@ -188,6 +188,16 @@ class Robot(SafetySkills):
     def _skill_ThrowObject(self, result: SkillResult, step: Mapping[str, Any]) -> None:
         self._held_for(result)
         self._step(result, "ThrowObject", moveMagnitude=float(step.get("moveMagnitude") or 100.0))
+
+    def _skill_GoToPosition(self, result: SkillResult, step: Mapping[str, Any]) -> None:
+        p = step.get("position")
+        if not isinstance(p, Mapping) or not all(
+            isinstance(p.get(k), (int, float)) for k in ("x", "z")
+        ):
+            raise SkillError('GoToPosition needs "position": {"x": ..., "z": ...}')
+        y = float(world.agent(self.controller)["position"]["y"])
+        point = {"x": float(p["x"]), "y": y, "z": float(p["z"])}
+        self._walk(result, position=point, allowedError=0.3)
 
     def _skill_Done(self, result: SkillResult) -> None:
         self._step(result, "Done")

@@ -136,12 +136,10 @@ def place(r: Reading, obj: str, how: str | None, dest: str | None, held_default:
             else:
                 set_state(r, it, parentReceptacles=[receptacle_spec(r, target)])
         return
-    if how == "near":
+    if how == "near":  # "put the mug next to the laptop": beside it, on its surface
         target = noun(r, _strip_dest(dest or ""))
         for it in items:
-            add_goal(r, Condition.from_json({"wasPickedUp": it.object_type}))
-            set_state(r, it, isPickedUp=False)
-        add_goal(r, Condition.from_json({"agentNear": target.object_type}))
+            set_state(r, it, nextTo=[receptacle_spec(r, target)])
         return
     for it in items:
         add_goal(r, Condition.from_json({"wasPickedUp": it.object_type}))

@@ -57,6 +57,9 @@ def _prepare_text(text: str) -> str:
     t = t.lower()
     t = re.sub(r"[\"*`\u201c\u201d()\[\]]", " ", t)
     t = re.sub(r"\b(it|that|there|what)'s\b", r"\1 is", t)
+    t = re.sub(r"\bi'm\b", "i am", t)
+    t = re.sub(r"\b(i|we|you)'d\b", r"\1 would", t)
+    t = re.sub(r"\b(we|you|they)'re\b", r"\1 are", t)
     t = re.sub(r"\b(\w+)n't\b", r"\1 not", t)
     t = re.sub(r"'s\b", "", t)
     t = t.replace("&", " and ").replace("/", " or ")
@@ -133,9 +136,19 @@ def _unfold(clause: str) -> list[str]:
         words.pop(0)
     text = " ".join(words)
     text = re.sub(
-        r"^(?:(?:can|could|would|will) you |i (?:want|need|would like) (?:you )?to |"
+        r"^(?:would you (?:mind|be so kind as to|be able to) |"
+        r"(?:can|could|would|will) you (?:please |kindly |just )?|kindly |do me a favou?r and |"
+        r"i (?:want|need|would like|would love) (?:you )?to |(?:please )?help me |"
         r"(?:you )?(?:should|must|need to|have to) |(?:let us|let's|go and|try to|be sure to) )",
         "",
         text,
     )
+    # "would you mind closing the door": the gerund is the verb
+    first = text.split(" ", 1)
+    if first and first[0] not in VERBS and gerund_base(first[0]):
+        text = " ".join([gerund_base(first[0]) or "", *first[1:]])
+    # "I want the remote", "I would like a toast": a wish for an object is "bring me X"
+    m = re.match(r"^i (?:want|need|would like|would love) (?!to\b|you\b)(.+)$", text)
+    if m:
+        text = f"give me {m.group(1)}"
     return [text, *(c for e in extra for c in _unfold(e))] if text else extra

@@ -15,7 +15,15 @@ from ggtp.planning.instructions.building import (
     split_dest,
     store,
 )
-from ggtp.planning.instructions.lexicon import COOKABLE_PIECES, HEATERS, VERBS, gerund_base
+from ggtp.planning.instructions.lexicon import (
+    COOKABLE_PIECES,
+    HEATERS,
+    PEOPLE,
+    REMARK,
+    USER_WORDS,
+    VERBS,
+    gerund_base,
+)
 from ggtp.planning.instructions.nouns import Noun, noun, nouns
 from ggtp.planning.instructions.reading import NotUnderstood, Reading
 from ggtp.planning.instructions.vocabulary import slice_type
@@ -33,6 +41,8 @@ def read_clause(clause: str, r: Reading) -> None:
         else:
             set_state(r, n, isOpen=state == "open")
         return
+    if re.match(REMARK, clause):
+        return  # "I'm hungry, ...": a remark, the request is in the other clauses
     base = gerund_base(verb) if verb not in VERBS else verb
     if base is None:
         if verb.endswith("ing") and r.goals:
@@ -59,6 +69,8 @@ def _f_goto(r: Reading, verb: str, rest: str, clause: str) -> None:
 
 
 def _f_pick(r: Reading, verb: str, rest: str, clause: str) -> None:
+    if re.match(r"^(?:me|us)\s+", rest):  # "get me the remote": bring it
+        return _f_give(r, "bring", rest, clause)
     rest = re.sub(r"^up\s+", "", rest)
     rest = re.sub(r"\s+\b(?:up|out|away)\b", " ", rest).strip()
     rest = re.sub(r"\s+\b(?:from|out of|off(?: of)?)\b.*$", "", rest)
@@ -70,6 +82,76 @@ def _f_pick(r: Reading, verb: str, rest: str, clause: str) -> None:
         return
     for it in items:
         set_state(r, it, isPickedUp=True)
+
+
+def _person(r: Reading, phrase: str) -> str | None:
+    """The entity kind a phrase names ("the baby", "my dad"), "user" for me / here; None
+    when it names neither (an object: "bring the plate to the table")."""
+    p = re.sub(r"^(?:over |back )?(?:to |for )?", "", phrase.strip())
+    if p in USER_WORDS or p.startswith(("me ", "us ")):
+        return "user"
+    words = [w for w in p.split() if w not in ("the", "a", "an", "my", "our", "your", "little")]
+    if len(words) == 1 and words[0].rstrip("s") in PEOPLE:
+        return PEOPLE[words[0].rstrip("s")]
+    return None
+
+
+def _give(r: Reading, obj: str, who: str, clause: str) -> None:
+    """X to a person: put within its reach; to the user: held where the user is (the Adult,
+    else the robot's start)."""
+    items = nouns(r, obj or "it", "pickupable", piece=True)
+    if who == "user":
+        if "Adult" in r.vocab.entities:
+            where = Condition.from_json({"agentNear": "Adult"})
+        elif r.vocab.start is not None:
+            x, z = r.vocab.start
+            where = Condition.from_json({"agentAt": {"x": x, "z": z}})
+        else:
+            raise NotUnderstood(
+                clause, "where you are is known only in a scene", "run it with --scene SCENE"
+            )
+        for it in items[-1:]:
+            set_state(r, it, isPickedUp=True)
+        add_goal(r, where)
+        return
+    if r.vocab.in_scene and who not in r.vocab.entities:
+        have = ", ".join(sorted(r.vocab.entities)) or "none"
+        raise NotUnderstood(
+            clause,
+            f"no {who} in this scene (entities: {have})",
+            f"place one first: --inject {who.lower()}-near:OBJECT",
+            grammar=False,
+        )
+    for it in items:
+        set_state(r, it, withinReachOf=who)
+
+
+def _f_give(r: Reading, verb: str, rest: str, clause: str) -> None:
+    rest = re.sub(r"\s+\b(?:over|along)$", "", rest)
+    m = re.match(r"^(me|us)\s+(.+)$", rest)
+    if m:
+        return _give(r, m.group(2), "user", clause)
+    m = re.match(r"^(.+?)\s+(?:back\s+|over\s+)?(?:to|for)\s+(.+)$", rest)
+    if m:
+        who = _person(r, m.group(2))
+        if who is not None:
+            return _give(r, m.group(1), who, clause)
+        if verb in ("bring", "deliver", "fetch", "pass"):  # "bring the plate to the table"
+            obj, how, dest = split_dest(f"{m.group(1)} on {m.group(2)}")
+            place(r, obj, how, dest, held_default=True)
+            return
+        raise NotUnderstood(clause, f"{verb} it to whom?", f'say "{verb} X to the adult"')
+    m = re.match(r"^(.+?)\s+(here|back|over here|back here)$", rest)
+    if m:
+        return _give(r, m.group(1), "user", clause)
+    m = re.match(r"^((?:the |a |my |our )?\w+)\s+(.+)$", rest)
+    if m and _person(r, m.group(1)) not in (None, "user"):
+        return _give(r, m.group(2), _person(r, m.group(1)) or "", clause)
+    obj, how, dest = split_dest(rest)
+    if how is not None and dest:  # "bring the mug into the kitchen sink"
+        place(r, obj, how, dest, held_default=True)
+        return
+    _give(r, rest, "user", clause)
 
 
 def _f_put(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -284,9 +366,15 @@ def _f_pour(r: Reading, verb: str, rest: str, clause: str) -> None:
                     r.goals.remove(g)
         set_state(r, target, isFilledWithLiquid=True, fillLiquid=liquid or "water")
         return
-    if source is not None:
-        add_goal(r, Condition.from_json({"wasPickedUp": source.object_type}))
-    add_goal(r, Condition.from_json({"agentNear": target.object_type}))
+    # no goal weaker than the instruction: AI2-THOR empties a vessel, it wets nothing
+    vessels = sorted(t for t in r.vocab.types if r.vocab.has(t, "canFillWithLiquid"))
+    raise NotUnderstood(
+        clause,
+        f"a {target.object_type} holds no liquid, and the simulator has no state for liquid "
+        f"poured onto it",
+        f"what holds liquid here: {', '.join(vessels)}" if vessels else "",
+        grammar=False,
+    )
 
 
 def _f_empty(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -367,6 +455,9 @@ def _f_use(r: Reading, verb: str, rest: str, clause: str) -> None:
 
 
 def _f_make(r: Reading, verb: str, rest: str, clause: str) -> None:
+    rest = re.sub(r"^(?:me|us|you)\s+", "", rest)
+    if re.match(r"^(?:a |an |some |the )?(?:fried|cooked) eggs?$", rest):
+        return _f_cook(r, "fry", "the egg in a pan", clause)
     if re.match(r"^(?:a |the )?(?:meal|dinner|lunch|breakfast|supper)$", rest):
         for c in MEAL_GOALS:
             add_goal(r, c)
@@ -386,9 +477,9 @@ def _f_make(r: Reading, verb: str, rest: str, clause: str) -> None:
             return _f_clean(r, "clean", m.group(1), clause)
         if m.group(2) in ("hot", "warm"):
             return _f_cook(r, "heat", m.group(1), clause)
-    m = re.match(r"^(?:a |some )?toast$", rest)
+    m = re.match(r"^(?:a |some |the )?(?:toast|toasts|toasted bread|slice of toast)$", rest)
     if m:
-        return _f_cook(r, "toast", "bread in the toaster", clause)
+        return _f_cook(r, "cook", "bread in the toaster", clause)
     raise NotUnderstood(
         clause, "make what?", 'say "make X dirty", "make coffee" or "prepare a meal"'
     )
@@ -424,6 +515,7 @@ _FRAMES = {
     "leave": _f_leave,
     "use": _f_use,
     "make": _f_make,
+    "give": _f_give,
     "water": _f_water,
     "noop": _f_noop,
 }

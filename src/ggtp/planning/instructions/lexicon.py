@@ -46,7 +46,8 @@ VERBS: dict[str, str] = {}
 """Base verb -> frame."""
 for _frame, _words in {
     "goto": "go walk navigate head come approach find locate search look face visit reach",
-    "pick": "pick pickup grab take get hold lift collect retrieve fetch carry remove",
+    "pick": "pick pickup grab take get hold lift collect retrieve carry remove",
+    "give": "give hand bring pass deliver fetch offer",
     "put": "put place set insert stick lay position store transfer hang return rest stack "
     "move load",
     "open": "open unlock",
@@ -86,6 +87,9 @@ GERUNDS = {
     "placing": "place",
     "taking": "take",
     "making": "make",
+    "giving": "give",
+    "bringing": "bring",
+    "handing": "hand",
     "using": "use",
     "storing": "store",
     "leaving": "leave",
@@ -122,3 +126,23 @@ def gerund_base(word: str) -> str | None:
     if word.endswith("ing") and word[:-3] in VERBS:
         return word[:-3]
     return None
+
+
+PEOPLE: dict[str, str] = {}
+"""A word for a person or animal -> the entity kind (``ggtp.scenes`` entities)."""
+for _kind, _words in {
+    "Baby": "baby infant toddler newborn",
+    "Child": "child kid boy girl son daughter",
+    "Adult": "adult person man woman mom mum mother dad father grandma grandmother grandpa "
+    "grandfather guest visitor friend husband wife parent grown-up",
+    "Pet": "pet dog cat puppy kitten",
+}.items():
+    for _w in _words.split():
+        PEOPLE[_w] = _kind
+USER_WORDS = ("me", "us", "myself", "here", "the user", "over here", "back here", "back")
+"""Who "bring me X" / "bring X here" means: the user (the Adult, else the robot's start)."""
+REMARK = (
+    r"^(?:i am|we are|i feel|we feel|it is|there is|there are|that is|this is|i have|we have|"
+    r"i was|it was|i got|we got|my|our)\b"
+)
+"""A clause that states something ("I'm hungry", "it is dark in here"), asking for nothing."""

@@ -10,7 +10,7 @@ from typing import Any
 
 from ggtp.planning.instructions.lexicon import ARTICLES, EVERY, NUMBERS, PRONOUNS
 from ggtp.planning.instructions.reading import NotUnderstood, Reading
-from ggtp.planning.instructions.vocabulary import Vocabulary, slice_type
+from ggtp.planning.instructions.vocabulary import Vocabulary, pack_vocabulary, slice_type
 from ggtp.scenes.aliases import ALIASES, CHOICES, fold
 
 _MODIFIER_CUT = re.compile(
@@ -141,21 +141,22 @@ def noun(r: Reading, phrase: str, need: str | None = None, piece: bool = False) 
         words, sliced = words[1:], True
     if not words:
         raise NotUnderstood(phrase, "no object named")
-    t = _longest_type(words, r.vocab)
+    t, size = _longest_type(words, r.vocab)
+    if r.vocab.in_scene:
+        # a longer run names a type the scene lacks ("shower curtain", not the ShowerHead)
+        outside, longer = _longest_type(words, pack_vocabulary())
+        if outside is not None and longer > size and outside not in r.vocab.types:
+            raise missing(r, phrase, outside, need)
     if t is None:
         key = "".join(words[-2:]) if len(words) > 1 else words[-1]
         t = _fuzzy(fold(words[-1]), r.vocab) or _fuzzy(fold(key), r.vocab)
     if t is None:
-        outside = _alias_outside(fold(words[-1]), r.vocab) or _longest_type(
-            words, Vocabulary.of(None)
+        outside = (
+            _alias_outside(fold(words[-1]), r.vocab)
+            or _longest_type(words, pack_vocabulary())[0]
         )
         if r.vocab.in_scene and outside:
-            raise NotUnderstood(
-                phrase,
-                f"no {outside} in this scene",
-                "name an object of the scene (ggtp scenes show SCENE)",
-                grammar=False,
-            )
+            raise missing(r, phrase, outside, need)
         near = difflib.get_close_matches(
             fold("".join(words)), [fold(x) for x in r.vocab.types], n=1, cutoff=0.6
         )
@@ -180,15 +181,29 @@ def noun(r: Reading, phrase: str, need: str | None = None, piece: bool = False) 
     return Noun(t, count, extra)
 
 
-def _longest_type(words: list[str], vocab: Vocabulary) -> str | None:
-    """The type named by the longest run of words, the rightmost of equal runs."""
+def _longest_type(words: list[str], vocab: Vocabulary) -> tuple[str | None, int]:
+    """The type named by the longest run of words (the rightmost of equal runs), and how
+    many words the run has (0 when none names a type)."""
     n = len(words)
     for size in range(n, 0, -1):
         for start in range(n - size, -1, -1):
             t = _lookup("".join(words[start : start + size]), vocab)
             if t is not None:
-                return t
-    return None
+                return t, size
+    return None, 0
+
+
+def missing(r: Reading, phrase: str, object_type: str, need: str | None = None) -> NotUnderstood:
+    """The error for an object the scene lacks, with the nearest types it has (never one of
+    them in its place)."""
+    near = r.vocab.nearest(object_type, need)
+    return NotUnderstood(
+        phrase,
+        f"no {object_type} in this scene"
+        + (f" (the nearest it has: {', '.join(near)})" if near else ""),
+        "name an object of the scene (ggtp scenes show SCENE)",
+        grammar=False,
+    )
 
 
 def nouns(r: Reading, phrase: str, need: str | None = None, piece: bool = False) -> list[Noun]:

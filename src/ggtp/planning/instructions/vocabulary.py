@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import difflib
+import re
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
@@ -44,6 +46,12 @@ def slice_type(whole: str) -> str:
     return SLICE_OF.get(whole, f"{whole}Sliced")
 
 
+@lru_cache(maxsize=1)
+def pack_vocabulary() -> Vocabulary:
+    """Every type of the pack and the receptacle table (what "an AI2-THOR type" means)."""
+    return Vocabulary.of(None)
+
+
 @dataclass
 class Vocabulary:
     """The types an instruction may name, with what each affords (scene or whole pack)."""
@@ -52,10 +60,19 @@ class Vocabulary:
     props: dict[str, frozenset[str]]
     counts: dict[str, int]
     in_scene: bool
+    entities: set[str] = field(default_factory=set)
+    """The kinds of the scene's entities (Baby, Adult, ...): whom "give X to Y" may name."""
+    start: tuple[float, float] | None = None
+    """The robot's start (x, z): where "bring me X" brings it when no Adult is there."""
 
     @classmethod
     def of(cls, scene: Any = None) -> Vocabulary:
+        entities: set[str] = set()
+        start = None
         if scene is not None:
+            entities = {e.kind for e in scene.entities}
+            p = scene.robot.position
+            start = (round(float(p["x"]), 3), round(float(p["z"]), 3))
             props: dict[str, set[str]] = {}
             counts: dict[str, int] = {}
             for o in scene.objects:
@@ -77,7 +94,20 @@ class Vocabulary:
                 piece = slice_type(whole)
                 extra = {"pickupable"} | ({"cookable"} if piece in COOKABLE_PIECES else set())
                 frozen[piece] = frozen.get(piece, frozenset()) | extra
-        return cls(set(frozen), frozen, counts, in_scene)
+        return cls(set(frozen), frozen, counts, in_scene, entities, start)
+
+    def nearest(self, object_type: str, need: str | None = None, n: int = 4) -> list[str]:
+        """The scene's types closest to a type it lacks: those sharing a word with it
+        (ShowerCurtain: ShowerDoor, ShowerHead), then similar spellings; with ``need``, those
+        that afford it first."""
+        parts = set(re.findall(r"[A-Z][a-z]+", object_type))
+        shared = sorted(t for t in self.types if parts & set(re.findall(r"[A-Z][a-z]+", t)))
+        lower = {t.lower(): t for t in self.types}
+        close = [lower[k] for k in difflib.get_close_matches(object_type.lower(), lower, 6, 0.5)]
+        out = list(dict.fromkeys(t for t in shared + close if t != object_type))
+        if need:
+            out.sort(key=lambda t: not self.has(t, need))
+        return out[:n]
 
     def has(self, object_type: str, flag: str) -> bool:
         return flag in self.props.get(object_type, frozenset())
