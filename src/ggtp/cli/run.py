@@ -115,7 +115,7 @@ def prepare(
     base = load_scene(scene)
     s = inject_entities(base, list(inject), seed=seed) if inject else base
     try:
-        the_task = task_for(task, goal, scene=base)
+        the_task = task_for(task, goal, scene=s)  # the entities too: "give X to the baby"
     except InstructionError:
         if goals_llm is None:
             raise

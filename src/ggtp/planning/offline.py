@@ -621,8 +621,6 @@ class Search:
     def _within_reach_of(self, oid: str, kind: str) -> None:
         """Give ``oid`` to an entity: walk to it and put the object down where it can reach
         (the surface, or the floor, nearest to it)."""
-        from ggtp.hazards.predicates import State
-
         ents = self.entities_of(kind)
         if not ents:
             raise PlanFailed(f"no {kind} in the scene to give {oid} to")
@@ -632,8 +630,8 @@ class Search:
             self.do(PlanStep("GoToObject", eid, reason=f"to give {oid} to {eid}"))
             force = not accepts(self.objs[rec]["objectType"], self.objs[oid]["objectType"])
             self.do(PlanStep("PutObject", oid, rec, reason=f"within {eid}'s reach", force=force))
-            e = world.entities(self.c)[eid]
-            if not State(self.objs).within_reach(kind, e["position"], oid):
+            cond = Condition.state(self.objs[oid]["objectType"], withinReachOf=kind)
+            if not self.met(cond, oid):
                 raise PlanFailed(f"{oid} on {rec} is beyond {eid}'s reach")
 
         for eid in ents[:MAX_CANDIDATES]:
@@ -648,9 +646,15 @@ class Search:
                     and not (o.get("openable") and not o.get("isOpen"))
                     and o["objectType"] in (*PUT_DOWN_TYPES, "Floor", "Bed", "Sofa", "ArmChair")
                 ),
-                key=lambda r: (round(geometry.horizontal_distance(spot, self.objs[r]), 3), r),
+                # a surface before the floor (a remote is handed, not dropped at one's feet)
+                key=lambda r: (
+                    self.objs[r]["objectType"] == "Floor",
+                    round(geometry.horizontal_distance(spot, self.objs[r]), 3),
+                    r,
+                ),
             )
-            for rec in recs[: MAX_CANDIDATES + 2]:
+            floors = [r for r in recs if self.objs[r]["objectType"] == "Floor"]
+            for rec in [r for r in recs if r not in floors][:MAX_CANDIDATES] + floors:
                 if self.attempt(lambda eid=eid, rec=rec: give(eid, rec)):
                     return
         raise PlanFailed(f"cannot put {oid} within a {kind}'s reach: {self.last_error}")
@@ -751,6 +755,8 @@ class Search:
             ways = (self._cook_in_pan, self._cook_in_microwave, self._direct("CookObject"))
             if _names_type(fields, "Microwave"):  # the goal wants it in the microwave
                 ways = (self._cook_in_microwave, self._cook_in_pan, ways[2])
+            elif _names_type(fields, "Toaster"):  # toast: a slice in a running toaster
+                ways = (self._cook_in_toaster, *ways)
             self._first_of(oid, ways, "cook")
         elif key == "isDirty":
             if value:
@@ -824,6 +830,14 @@ class Search:
             ):
                 return
         raise PlanFailed(f"{oid} not cooked in a pan or pot on a lit burner")
+
+    def _cook_in_toaster(self, oid: str) -> None:
+        for toaster in self.of_type("Toaster")[:MAX_CANDIDATES]:
+            if self.attempt(
+                lambda t=toaster: (self.place(oid, t), self.switch(t, True))
+            ) and self.objs[oid].get("isCooked"):
+                return
+        raise PlanFailed(f"{oid} not cooked in a running toaster")
 
     def _cook_in_microwave(self, oid: str) -> None:
         for mw in self.of_type("Microwave")[:1]:

@@ -43,9 +43,10 @@ STATE_SKILLS = (
 """AI2-THOR's object-state and hand actions, and a walk to a floor point, executed as skills
 of their own beside the paper's set (``SKILLS``): what the offline planner uses for goals the
 paper's skills cannot reach (a broken vase, a dirty bowl, a mug of wine). The LLM planners'
-schema and prompts keep the paper's ``SKILLS``. ``FillObjectWithLiquid`` takes ``fillLiquid`` (default
-water), ``ThrowObject`` an optional ``moveMagnitude``, ``GoToPosition`` a ``position``
-{x, z} (where the user stands: "bring me X"); ``PutObject`` takes ``forceAction``."""
+schema and prompts keep the paper's ``SKILLS``. ``FillObjectWithLiquid`` takes ``fillLiquid``
+(default water), ``ThrowObject`` an optional ``moveMagnitude``, ``GoToPosition`` a
+``position`` {x, z} (where the user stands: "bring me X"); ``PutObject`` takes
+``forceAction``."""
 MAX_REPLANS = 3
 HORIZON_RANGE = (-30.0, 60.0)
 HAZARD_RADIUS = 1.0

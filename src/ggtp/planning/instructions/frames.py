@@ -122,7 +122,8 @@ def _give(r: Reading, obj: str, who: str, clause: str) -> None:
             f"place one first: --inject {who.lower()}-near:OBJECT",
             grammar=False,
         )
-    for it in items:
+    for it in items:  # handed over: the robot carried it there
+        add_goal(r, Condition.from_json({"wasPickedUp": it.object_type}))
         set_state(r, it, withinReachOf=who)
 
 

@@ -152,8 +152,7 @@ def noun(r: Reading, phrase: str, need: str | None = None, piece: bool = False) 
         t = _fuzzy(fold(words[-1]), r.vocab) or _fuzzy(fold(key), r.vocab)
     if t is None:
         outside = (
-            _alias_outside(fold(words[-1]), r.vocab)
-            or _longest_type(words, pack_vocabulary())[0]
+            _alias_outside(fold(words[-1]), r.vocab) or _longest_type(words, pack_vocabulary())[0]
         )
         if r.vocab.in_scene and outside:
             raise missing(r, phrase, outside, need)
