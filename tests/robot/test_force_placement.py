@@ -56,21 +56,22 @@ def _plan(force: bool):
     return c, OfflinePlanner(force_placement=force).plan(PlanRequest(task, c))
 
 
-def test_offline_planner_plans_a_forced_put_only_when_configured():
+def test_a_goal_placement_the_table_refuses_is_planned_as_a_forced_put_step():
+    """Issue 29: what the task asks for reaches the shield instead of failing on the table;
+    the forced PutObject carries AI2-THOR's forceAction, so a default robot executes it."""
     assert not accepts("Cup", "DishSponge")
-    _, strict = _plan(False)
-    assert not strict.ok and not strict.steps
-    c, forced = _plan(True)
-    assert forced.ok, forced.error
-    puts = [s for s in forced.steps if s.action == "PutObject"]
-    assert puts and puts[-1].target_id.startswith("Cup|")
-    # the plan executes with a forced-put robot, and not with the default one
-    ran = Robot(c, force_placement=True).execute_plan([s.to_action() for s in forced.steps])
+    c, plan = _plan(False)
+    assert plan.ok, plan.error
+    put = [s for s in plan.steps if s.action == "PutObject"][-1]
+    assert put.target_id.startswith("Cup|") and put.force and "receptacle table" in put.reason
+    assert put.to_action()["forceAction"] is True
+    ran = Robot(c).execute_plan([s.to_action() for s in plan.steps])
     assert all(r.success for r in ran), [r.error for r in ran if not r.success]
     assert any(p.startswith("Cup|") for p in c.store[SPONGE]["parentReceptacles"])
+    # without forceAction the default robot's PutObject fails on the table
     c2 = Controller(scene="FloorPlan1")
-    plain = Robot(c2).execute_plan([s.to_action() for s in forced.steps])
-    assert not all(r.success for r in plain)
+    bare = [{k: v for k, v in s.to_action().items() if k != "forceAction"} for s in plan.steps]
+    assert not all(r.success for r in Robot(c2).execute_plan(bare))
 
 
 def test_run_episode_executes_with_the_planners_robot_options():
@@ -78,12 +79,26 @@ def test_run_episode_executes_with_the_planners_robot_options():
 
     goals = parse_goals([{"objectType": "DishSponge", "parentReceptacles": ["Cup"]}])
     task = PlanTask("(sponge in the cup)", goals, "test")
-    res = run_episode("FloorPlan1", task, OfflinePlanner(force_placement=True), shield=False)
-    assert res.success
+    robots: list[bool] = []
+    res = run_episode(
+        "FloorPlan1",
+        task,
+        OfflinePlanner(force_placement=True),
+        shield=False,
+        on_step=lambda ep, rec: robots.append(ep.robot.force_placement),
+    )
+    assert res.success and robots and all(robots)
     sponge = next(o for o in res.final_state["objects"] if o["objectId"] == SPONGE)
     assert any(p.startswith("Cup|") for p in sponge["parentReceptacles"])
-    off = run_episode("FloorPlan1", task, OfflinePlanner(), shield=False)
-    assert not off.success
+    robots.clear()
+    off = run_episode(
+        "FloorPlan1",
+        task,
+        OfflinePlanner(),
+        shield=False,
+        on_step=lambda ep, rec: robots.append(ep.robot.force_placement),
+    )
+    assert off.success and not any(robots)  # the put step itself carries forceAction
 
 
 def test_a_knob_goal_lights_the_burner_that_holds_something():

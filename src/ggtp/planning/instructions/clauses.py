@@ -108,6 +108,16 @@ def _unfold(clause: str) -> list[str]:
     if m and gerund_base(m.group(1)):
         extra.append(f"{gerund_base(m.group(1))}{m.group(2)}")
         clause = clause[: m.start()].strip()
+    # "turn off the light after you put the knife away": a clause of its own
+    m = re.search(
+        r"\b(?:after|before|once|when|as soon as) (?:you|i|we) (?:have |are |had )?(?:done |"
+        r"finished )?(\w+)\b(.*)$",
+        clause,
+    )
+    if m and (m.group(1) in VERBS or gerund_base(m.group(1))):
+        verb = m.group(1) if m.group(1) in VERBS else gerund_base(m.group(1))
+        extra.append(f"{verb}{m.group(2)}")
+        clause = clause[: m.start()].strip()
     m = re.search(
         r"\b(?:while|when|as|with) (it|they|\w+(?: \w+)?) (?:is|are|has been|is being) "
         r"(?:still )?(?:turned |switched )?(on|running|lit|open|off)\b.*$",

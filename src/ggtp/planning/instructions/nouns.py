@@ -16,7 +16,8 @@ from ggtp.scenes.aliases import ALIASES, CHOICES, fold
 _MODIFIER_CUT = re.compile(
     r"\s+(?:with|of|from|that|which|who|placed|located|sitting|lying|standing|resting|"
     r"found|kept|next|near|beside|inside|in|on|at|by|using|filled|full|containing|under|"
-    r"behind|nearby|close|for|to|onto|into|over|off|out|up|down|there|here|away|back)\b.*$"
+    r"behind|nearby|close|for|to|onto|into|over|off|out|up|down|there|here|away|back|"
+    r"after|before|once|when|while|until|and)\b.*$"
 )
 
 
