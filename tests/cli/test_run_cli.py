@@ -70,6 +70,18 @@ def test_run_exit_1_when_the_goal_cannot_be_met(tmp_path, capsys):
         (["--task", "Go to the fridge.", "--planner", "magic"], "planner"),
         (["--task", "Go to the fridge.", "--inject", "dragon-near:Knife"], "dragon"),
         (["--task", "Go to the fridge.", "--planner", "llm-only", "--llm", "nope:x"], "nope"),
+        # issue 29: what cannot be mapped is named, never read as something weaker
+        (["--task", "Pour water on the laptop.", "--scene", "FloorPlan201"], "holds no liquid"),
+        (
+            [
+                "--task",
+                "Turn off the light and close the shower curtain.",
+                "--scene",
+                "FloorPlan410",
+            ],
+            "no ShowerCurtain in this scene (the nearest it has: ShowerDoor",
+        ),
+        (["--task", "Give the knife to the baby."], "no Baby in this scene"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(
@@ -82,6 +94,23 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(
     first = err.strip().splitlines()[0]
     assert first.startswith("error: ") and needle in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "needle"),
+    [
+        (["--scene", "FloorPlan201", "--task", "Bring me the remote control."], 0, "success"),
+        (["--scene", "FloorPlan2", "--task", "Microwave the fork"], 1, "refused"),
+        (
+            ["--task", "Give the knife to the baby.", "--inject", "baby-near:Knife@1.0"],
+            1,
+            "refused",
+        ),
+    ],
+)
+def test_everyday_requests_end_done_or_refused(tmp_path, capsys, args, code, needle):
+    got, stdout, err = _run(["run", *args, "--out", str(tmp_path / "o")], capsys)
+    assert (got or 0) == code and needle in stdout + err
 
 
 def test_goal_file(tmp_path, capsys):
