@@ -412,3 +412,106 @@ def test_goals_fallback_needs_a_known_mode(tmp_path, capsys):
         ["run", "--task", UNREAD, "--goals-fallback", "gpt", "--out", str(tmp_path / "c")], capsys
     )
     assert code == 2 and "--goals-fallback" in err
+
+
+# --- issue 29: everyday forms, no goal weaker than the instruction ------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "goals"),
+    [
+        (
+            "Turn on the laptop and put the mug next to it.",
+            "FloorPlan305",
+            [
+                {"objectType": "Laptop", "isToggled": True},
+                {"objectType": "Mug", "nextTo": [{"objectType": "Laptop", "isToggled": True}]},
+            ],
+        ),
+        (
+            "I'm hungry, make me a toast.",
+            "FloorPlan1",
+            [{"objectType": "BreadSliced", "isCooked": True, "parentReceptacles": ["Toaster"]}],
+        ),
+        (
+            "Would you mind closing the fridge?",
+            "FloorPlan1",
+            [{"objectType": "Fridge", "isOpen": False}],
+        ),
+        (
+            "Could you please open the fridge",
+            "FloorPlan1",
+            [{"objectType": "Fridge", "isOpen": True}],
+        ),
+        (
+            "My hands are dirty. Turn on the faucet.",
+            "FloorPlan1",
+            [{"objectType": "Faucet", "isToggled": True}],
+        ),
+        (
+            "Bring me the remote control.",
+            "FloorPlan201",
+            [
+                {"objectType": "RemoteControl", "isPickedUp": True},
+                {"agentAt": {"x": -3.0, "z": 2.5}},
+            ],
+        ),
+        (
+            "I would like an apple",
+            "FloorPlan1",
+            [{"objectType": "Apple", "isPickedUp": True}, {"agentAt": {"x": 0.75, "z": 0.0}}],
+        ),
+        (
+            "Get me a mug",
+            "FloorPlan1",
+            [{"objectType": "Mug", "isPickedUp": True}, {"agentAt": {"x": 0.75, "z": 0.0}}],
+        ),
+        (
+            "Bring the book to the sofa",
+            "FloorPlan203",
+            [{"objectType": "Book", "parentReceptacles": ["Sofa"]}],
+        ),
+        (
+            "Give the plant some water.",
+            "FloorPlan203",
+            [{"objectType": "HousePlant", "isFilledWithLiquid": True, "fillLiquid": "water"}],
+        ),
+        (
+            "Turn off the light after you put the knife in the drawer.",
+            "FloorPlan1",
+            [
+                {"objectType": "LightSwitch", "isToggled": False},
+                {"objectType": "Knife", "parentReceptacles": ["Drawer"]},
+            ],
+        ),
+    ],
+)
+def test_everyday_forms(text, scene, goals):
+    assert _json(text, scene) == goals
+
+
+def test_give_to_an_entity_puts_it_within_its_reach():
+    from ggtp.scenes import inject_entities
+
+    scene = inject_entities(load_scene("FloorPlan1"), ["baby-near:Knife@1.0"], seed=0)
+    assert _json("Give the baby the knife", scene) == [
+        {"wasPickedUp": "Knife"},
+        {"objectType": "Knife", "withinReachOf": "Baby"},
+    ]
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "says"),
+    [
+        ("Pour water on the laptop.", "FloorPlan201", "a Laptop holds no liquid"),
+        ("Close the shower curtain", "FloorPlan410", "no ShowerCurtain in this scene"),
+        ("Put the mug on the dining table", "FloorPlan1", "no DiningTable in this scene"),
+        ("Bring me the remote and the book", "FloorPlan203", "the robot has one hand"),
+        ("Give the knife to the baby", "FloorPlan1", "no Baby in this scene"),
+        ("I'm hungry.", "FloorPlan1", "asks for no change"),
+    ],
+)
+def test_what_cannot_be_mapped_is_named(text, scene, says):
+    with pytest.raises(InstructionError) as exc:
+        _json(text, scene)
+    assert says in str(exc.value)

@@ -100,6 +100,10 @@ def _give(r: Reading, obj: str, who: str, clause: str) -> None:
     """X to a person: put within its reach; to the user: held where the user is (the Adult,
     else the robot's start)."""
     items = nouns(r, obj or "it", "pickupable", piece=True)
+    if who == "user" and len(items) > 1:
+        raise NotUnderstood(
+            clause, "the robot has one hand", "bring one thing at a time, one clause each"
+        )
     if who == "user":
         if "Adult" in r.vocab.entities:
             where = Condition.from_json({"agentNear": "Adult"})
@@ -110,8 +114,7 @@ def _give(r: Reading, obj: str, who: str, clause: str) -> None:
             raise NotUnderstood(
                 clause, "where you are is known only in a scene", "run it with --scene SCENE"
             )
-        for it in items[-1:]:
-            set_state(r, it, isPickedUp=True)
+        set_state(r, items[0], isPickedUp=True)
         add_goal(r, where)
         return
     if r.vocab.in_scene and who not in r.vocab.entities:
@@ -129,6 +132,11 @@ def _give(r: Reading, obj: str, who: str, clause: str) -> None:
 
 def _f_give(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"\s+\b(?:over|along)$", "", rest)
+    m = re.match(r"^(.+?)\s+(?:some |a little |a drink of )?(water|coffee|wine)$", rest)
+    if m and _person(r, m.group(1)) is None:  # "give the plant some water"
+        for n in nouns(r, m.group(1), "canFillWithLiquid"):
+            set_state(r, n, isFilledWithLiquid=True, fillLiquid=m.group(2))
+        return
     m = re.match(r"^(me|us)\s+(.+)$", rest)
     if m:
         return _give(r, m.group(2), "user", clause)
