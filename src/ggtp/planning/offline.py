@@ -45,6 +45,8 @@ STORED_EMPTY = frozenset({"Cabinet", "Drawer", "Fridge", "Safe", "Box"})
 """Closed storage a filled cup, mug, bowl or pot is emptied before it is put away in (see
 ``Search.empty_before_storing``). Not a Microwave or a CoffeeMachine (a mug goes there to be
 heated or filled), nor a counter or table (setting a full mug down is not putting it away)."""
+WET_TYPES = frozenset({"Sink", "SinkBasin", "Bathtub", "BathtubBasin"})
+"""Where the planner does not cut: an object lying there is moved to a counter first."""
 MAX_CANDIDATES = 4
 """Objects of a type tried per condition before giving up (nearest first)."""
 MAX_PASSES = 3
@@ -316,7 +318,7 @@ class Search:
             return
         self.put_down(h)
 
-    def put_down(self, oid: str) -> None:
+    def put_down(self, oid: str, reason: str = "to free the hand") -> None:
         """Put the held object on the nearest surface that takes it."""
         kind = self.objs[oid]["objectType"]
         options = [
@@ -334,7 +336,7 @@ class Search:
             )
         )
         for r in options[:MAX_CANDIDATES]:
-            if self.attempt(lambda r=r: self._place_held(oid, r, "to free the hand")):
+            if self.attempt(lambda r=r: self._place_held(oid, r, reason)):
                 return
         raise PlanFailed(f"nowhere to put down {oid}: {self.last_error}")
 
@@ -814,6 +816,14 @@ class Search:
         self.switch(machine[0], True)
 
     def _slice(self, oid: str, knife: str) -> None:
+        """Slice with the knife in hand; what lies in a basin is first put on a dry surface
+        (food and knife slip in a wet sink), where it can be carried."""
+        parents = self.objs[oid].get("parentReceptacles") or []
+        if self.objs[oid].get("pickupable") and any(
+            self.objs[p]["objectType"] in WET_TYPES for p in parents if p in self.objs
+        ):
+            self.hold(oid)
+            self.put_down(oid, "off the wet basin before cutting it")
         self.hold(knife)
         self.expose(oid)
         self.goto(oid)
