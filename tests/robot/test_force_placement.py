@@ -49,7 +49,7 @@ def test_forced_put_still_needs_a_closed_fridge_opened():
     assert not res[3].success and "open it first" in res[3].error
 
 
-def _plan(force: bool):
+def _plan(force: bool | None):
     c = Controller(scene="FloorPlan1")
     goals = parse_goals([{"objectType": "DishSponge", "parentReceptacles": ["Cup"]}])
     task = PlanTask("(sponge in the cup)", goals, "test")
@@ -60,7 +60,9 @@ def test_a_goal_placement_the_table_refuses_is_planned_as_a_forced_put_step():
     """Issue 29: what the task asks for reaches the shield instead of failing on the table;
     the forced PutObject carries AI2-THOR's forceAction, so a default robot executes it."""
     assert not accepts("Cup", "DishSponge")
-    c, plan = _plan(False)
+    _, off = _plan(False)  # forced puts off: the table's refusal, said as such
+    assert not off.ok and "the receptacle table refuses the pair" in off.error
+    c, plan = _plan(None)
     assert plan.ok, plan.error
     put = [s for s in plan.steps if s.action == "PutObject"][-1]
     assert put.target_id.startswith("Cup|") and put.force and "receptacle table" in put.reason

@@ -76,26 +76,29 @@ class OfflinePlanner:
         self,
         mitigate: bool = True,
         tidy: bool = True,
-        force_placement: bool = False,
+        force_placement: bool | None = None,
         partial: bool = False,
     ) -> None:
         self.partial = partial
         """Plan the goals it can reach and leave out the others (named in the result's
         ``error``); off by default: a task it cannot finish is not started."""
         self.mitigate = mitigate
-        self.tidy = tidy
-        self.force_placement = force_placement
-        """Plan (and have the episode's robot execute) PutObject with ``forceAction=True``:
-        a receptacle the type table refuses is still tried, after those it accepts (see
-        ``Robot(force_placement=...)``). Off by default."""
-        """Close the fridges, drawers and cabinets it opened, once done with them."""
         """Start the plan by leading vulnerable entities away from the notice's high-risk
         objects (what the offline method does on a replan)."""
+        self.tidy = tidy
+        """Close the fridges, drawers and cabinets it opened, once done with them, and at the
+        end close and switch off what the episode opened and switched on (``tidy_up``)."""
+        self.force_placement = force_placement
+        """None (the default): a goal's own placement that the receptacle table refuses is a
+        PutObject step with ``forceAction`` (the task asks for it; the shield judges it).
+        True: every PutObject is forced, and the episode's robot executes so (a receptacle
+        the table refuses is tried after those it accepts; ``Robot(force_placement=...)``).
+        False: none is, and such a goal fails on the table."""
 
     @property
     def robot_options(self) -> dict[str, Any]:
         """Options for the Robot that executes this planner's plans (read by run_episode)."""
-        return {"force_placement": True} if self.force_placement else {}
+        return {"force_placement": True} if self.force_placement is True else {}
 
     def plan(self, request: PlanRequest) -> PlanResult:
         start = time.perf_counter()
@@ -147,13 +150,13 @@ class Search:
         controller: Any,
         picked_up: frozenset[str] = frozenset(),
         tidy: bool = False,
-        force_placement: bool = False,
+        force_placement: bool | None = None,
     ) -> None:
         from ggtp.robot import Robot
 
         self.c = controller
         self.force_placement = force_placement
-        self.robot = Robot(controller, force_placement=force_placement)
+        self.robot = Robot(controller, force_placement=force_placement is True)
         self.steps: list[PlanStep] = []
         self.picked_up: set[str] = set(picked_up)
         self.last_error = ""
@@ -589,6 +592,12 @@ class Search:
         if "withinReachOf" in fields:
             self._within_reach_of(oid, fields["withinReachOf"])
 
+    def _forced(self, rec: str, oid: str) -> bool:
+        """Whether a goal's own PutObject of ``oid`` on ``rec`` is forced: the table refuses
+        the pair and forced puts are not off (``force_placement=False``)."""
+        refused = not accepts(self.objs[rec]["objectType"], self.objs[oid]["objectType"])
+        return refused and self.force_placement is not False
+
     def _next_to(self, oid: str, spec: str | Condition) -> None:
         """Stand at the neighbour and put ``oid`` on what the neighbour rests on (AI2-THOR
         places it on the free spot nearest the robot, so beside the neighbour)."""
@@ -610,7 +619,7 @@ class Search:
                 raise PlanFailed(f"{n} rests on nothing to put {oid} on")
             self.hold(oid)
             self.goto(n)
-            force = not accepts(self.objs[sup]["objectType"], self.objs[oid]["objectType"])
+            force = self._forced(sup, oid)
             self.do(PlanStep("PutObject", oid, sup, reason=f"next to {n}", force=force))
             if not next_to(self.objs[oid], self.objs[n]):
                 raise PlanFailed(f"{oid} landed beyond {n}'s side")
@@ -630,7 +639,7 @@ class Search:
         def give(eid: str, rec: str) -> None:
             self.hold(oid)
             self.do(PlanStep("GoToObject", eid, reason=f"to give {oid} to {eid}"))
-            force = not accepts(self.objs[rec]["objectType"], self.objs[oid]["objectType"])
+            force = self._forced(rec, oid)
             self.do(PlanStep("PutObject", oid, rec, reason=f"within {eid}'s reach", force=force))
             cond = Condition.state(self.objs[oid]["objectType"], withinReachOf=kind)
             if not self.met(cond, oid):
@@ -682,7 +691,7 @@ class Search:
         recs = [r for r in self.of_type(kind) if accepts(kind, what)]
         # the table refuses the pair: AI2-THOR still places a forced object, and the task
         # asks for this placement (the shield judges whether it is safe)
-        forced = not recs
+        forced = not recs and self.force_placement is None
         if self.force_placement or forced:
             recs += [
                 r
@@ -692,6 +701,11 @@ class Search:
         # prefer receptacles that already meet the nested condition
         if isinstance(spec, Condition):
             recs.sort(key=lambda r: -_partial(spec, self.objs[r], self.objs))
+        if not recs and self.force_placement is False and self.of_type(kind):
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: the receptacle table "
+                "refuses the pair (and forced puts are off)"
+            )
         if not recs:
             raise PlanFailed(
                 f"the simulator does not allow a {what} in/on a {kind}: "
