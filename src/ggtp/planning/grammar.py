@@ -7,17 +7,21 @@ full list of forms: docs/planning.md). Its core forms:
     pick up X | grab X | take X | get X           -> X held at the end
     pick up X and Y                               -> X picked up during the episode, Y held
     put/place/drop X in/on/into/onto Y            -> X in/on Y
+    put X next to / beside / near Y               -> X next to Y (on Y's surface)
+    give/hand X to P (baby, adult, dog, ...)      -> X within P's reach, carried there
+    bring/get/hand me X                           -> X held where the user is
     open X | close X                              -> X open / closed
     turn/switch on X | turn X on | turn/switch off X -> X on / off
     slice X | cut X                               -> X sliced
     cook X | heat X [in Y]                        -> X cooked (or in a running Y)
     fill X with water|coffee|wine                 -> X filled with that liquid
-    pour L from C into/onto Y                     -> Y filled, or C used at Y
+    pour L from C into/onto Y                     -> Y filled (an error if Y holds no liquid)
     clean X | wash X                              -> X not dirty
     dirty X | make X dirty                        -> X dirty
     break X | smash X                             -> X broken
     drop X | throw X                              -> X picked up, then let go
     prepare a meal | make a meal | cook a meal    -> the paper's meal (MEAL_GOALS)
+    make (me) a toast                             -> a bread slice cooked in the Toaster
 
 An instruction it cannot read is an InstructionError naming the phrase and one hint.
 """
