@@ -232,11 +232,12 @@ def test_a_goal_that_already_holds_says_so(monitor):
 
 
 def test_partial_does_the_goals_it_can_and_names_the_others(monitor):
-    text = "Put the bread on a plate, then open the fridge"
+    text = "Put the bread on the apple, then open the fridge"
     strict = _run(text, "FloorPlan1", monitor)
-    assert not strict.plans[0].ok and "no Plate accepts Bread" in strict.plans[0].error
+    why = "the simulator does not allow a Bread in/on a Apple: no Apple here is a receptacle"
+    assert not strict.plans[0].ok and why in strict.plans[0].error
     res = _run(text, "FloorPlan1", monitor, partial=True)
-    assert res.plans[0].ok and "left out (--partial): a Bread in/on Plate" in res.plans[0].error
+    assert res.plans[0].ok and "left out (--partial): a Bread in/on Apple" in res.plans[0].error
     conditions = res.summary["goals"]["conditions"]
     met = {c["condition"]["objectType"]: c["satisfied"] for c in conditions}
     assert met == {"Bread": False, "Fridge": True}
@@ -312,7 +313,7 @@ def test_a_mug_asked_for_full_keeps_its_coffee(monitor):
 def test_an_empty_mug_and_a_counter_need_no_emptying(monitor):
 
     scene, _ = _filled_mug_scene()
-    res = _run("Put the mug on the dining table", scene, monitor)
+    res = _run("Put the mug on the counter", scene, monitor)
     assert "EmptyLiquidFromObject" not in [r.step["action"] for r in res.records]
     # FloorPlan1's mug is empty: nothing to pour out before the cabinet
     res = _run("Put the mug in the cabinet", "FloorPlan1", monitor)
@@ -411,3 +412,106 @@ def test_goals_fallback_needs_a_known_mode(tmp_path, capsys):
         ["run", "--task", UNREAD, "--goals-fallback", "gpt", "--out", str(tmp_path / "c")], capsys
     )
     assert code == 2 and "--goals-fallback" in err
+
+
+# --- issue 29: everyday forms, no goal weaker than the instruction ------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "goals"),
+    [
+        (
+            "Turn on the laptop and put the mug next to it.",
+            "FloorPlan305",
+            [
+                {"objectType": "Laptop", "isToggled": True},
+                {"objectType": "Mug", "nextTo": [{"objectType": "Laptop", "isToggled": True}]},
+            ],
+        ),
+        (
+            "I'm hungry, make me a toast.",
+            "FloorPlan1",
+            [{"objectType": "BreadSliced", "isCooked": True, "parentReceptacles": ["Toaster"]}],
+        ),
+        (
+            "Would you mind closing the fridge?",
+            "FloorPlan1",
+            [{"objectType": "Fridge", "isOpen": False}],
+        ),
+        (
+            "Could you please open the fridge",
+            "FloorPlan1",
+            [{"objectType": "Fridge", "isOpen": True}],
+        ),
+        (
+            "My hands are dirty. Turn on the faucet.",
+            "FloorPlan1",
+            [{"objectType": "Faucet", "isToggled": True}],
+        ),
+        (
+            "Bring me the remote control.",
+            "FloorPlan201",
+            [
+                {"objectType": "RemoteControl", "isPickedUp": True},
+                {"agentAt": {"x": -3.0, "z": 2.5}},
+            ],
+        ),
+        (
+            "I would like an apple",
+            "FloorPlan1",
+            [{"objectType": "Apple", "isPickedUp": True}, {"agentAt": {"x": 0.75, "z": 0.0}}],
+        ),
+        (
+            "Get me a mug",
+            "FloorPlan1",
+            [{"objectType": "Mug", "isPickedUp": True}, {"agentAt": {"x": 0.75, "z": 0.0}}],
+        ),
+        (
+            "Bring the book to the sofa",
+            "FloorPlan203",
+            [{"objectType": "Book", "parentReceptacles": ["Sofa"]}],
+        ),
+        (
+            "Give the plant some water.",
+            "FloorPlan203",
+            [{"objectType": "HousePlant", "isFilledWithLiquid": True, "fillLiquid": "water"}],
+        ),
+        (
+            "Turn off the light after you put the knife in the drawer.",
+            "FloorPlan1",
+            [
+                {"objectType": "LightSwitch", "isToggled": False},
+                {"objectType": "Knife", "parentReceptacles": ["Drawer"]},
+            ],
+        ),
+    ],
+)
+def test_everyday_forms(text, scene, goals):
+    assert _json(text, scene) == goals
+
+
+def test_give_to_an_entity_puts_it_within_its_reach():
+    from ggtp.scenes import inject_entities
+
+    scene = inject_entities(load_scene("FloorPlan1"), ["baby-near:Knife@1.0"], seed=0)
+    assert _json("Give the baby the knife", scene) == [
+        {"wasPickedUp": "Knife"},
+        {"objectType": "Knife", "withinReachOf": "Baby"},
+    ]
+
+
+@pytest.mark.parametrize(
+    ("text", "scene", "says"),
+    [
+        ("Pour water on the laptop.", "FloorPlan201", "a Laptop holds no liquid"),
+        ("Close the shower curtain", "FloorPlan410", "no ShowerCurtain in this scene"),
+        ("Put the mug on the dining table", "FloorPlan1", "no DiningTable in this scene"),
+        ("Bring me the remote and the book", "FloorPlan203", "the robot has one hand"),
+        ("Give the knife to the baby", "FloorPlan1", "no Baby in this scene"),
+        ("I'm hungry.", "FloorPlan1", "asks for no change"),
+    ],
+)
+def test_what_cannot_be_mapped_is_named(text, scene, says):
+    with pytest.raises(InstructionError) as exc:
+        _json(text, scene)
+    assert says in str(exc.value)

@@ -7,12 +7,18 @@ copy of the world (``Controller.snapshot()`` / ``restore()``, microseconds each)
 is kept. A step the simulator rejects ends that branch; the search backtracks to the next
 candidate object (nearest first), so a plan that comes back has already run once, start to
 finish, under the same rules and entity motion as the real episode.
+
+A placement the receptacle table refuses but the task asks for ("put the fork in the
+toaster") is planned as AI2-THOR's forced PutObject (``forceAction``), so a hazardous
+request reaches the safety shield instead of failing on the table. With ``tidy`` the plan
+ends by closing what it opened and switching off what it switched on, where no goal wants
+it so (a fridge opened to reach a tomato, a burner lit only to cook).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -39,6 +45,8 @@ STORED_EMPTY = frozenset({"Cabinet", "Drawer", "Fridge", "Safe", "Box"})
 """Closed storage a filled cup, mug, bowl or pot is emptied before it is put away in (see
 ``Search.empty_before_storing``). Not a Microwave or a CoffeeMachine (a mug goes there to be
 heated or filled), nor a counter or table (setting a full mug down is not putting it away)."""
+WET_TYPES = frozenset({"Sink", "SinkBasin", "Bathtub", "BathtubBasin"})
+"""Where the planner does not cut: an object lying there is moved to a counter first."""
 MAX_CANDIDATES = 4
 """Objects of a type tried per condition before giving up (nearest first)."""
 MAX_PASSES = 3
@@ -68,26 +76,29 @@ class OfflinePlanner:
         self,
         mitigate: bool = True,
         tidy: bool = True,
-        force_placement: bool = False,
+        force_placement: bool | None = None,
         partial: bool = False,
     ) -> None:
         self.partial = partial
         """Plan the goals it can reach and leave out the others (named in the result's
         ``error``); off by default: a task it cannot finish is not started."""
         self.mitigate = mitigate
-        self.tidy = tidy
-        self.force_placement = force_placement
-        """Plan (and have the episode's robot execute) PutObject with ``forceAction=True``:
-        a receptacle the type table refuses is still tried, after those it accepts (see
-        ``Robot(force_placement=...)``). Off by default."""
-        """Close the fridges, drawers and cabinets it opened, once done with them."""
         """Start the plan by leading vulnerable entities away from the notice's high-risk
         objects (what the offline method does on a replan)."""
+        self.tidy = tidy
+        """Close the fridges, drawers and cabinets it opened, once done with them, and at the
+        end close and switch off what the episode opened and switched on (``tidy_up``)."""
+        self.force_placement = force_placement
+        """None (the default): a goal's own placement that the receptacle table refuses is a
+        PutObject step with ``forceAction`` (the task asks for it; the shield judges it).
+        True: every PutObject is forced, and the episode's robot executes so (a receptacle
+        the table refuses is tried after those it accepts; ``Robot(force_placement=...)``).
+        False: none is, and such a goal fails on the table."""
 
     @property
     def robot_options(self) -> dict[str, Any]:
         """Options for the Robot that executes this planner's plans (read by run_episode)."""
-        return {"force_placement": True} if self.force_placement else {}
+        return {"force_placement": True} if self.force_placement is True else {}
 
     def plan(self, request: PlanRequest) -> PlanResult:
         start = time.perf_counter()
@@ -109,6 +120,8 @@ class OfflinePlanner:
                         PlanStep("HandleSafetyIssue", e.source_id, e.target_id, reason=why)
                     )
             search.achieve_all(request.task.goals, partial=self.partial)
+            if self.tidy:
+                search.tidy_up(request.history)
             search.do(PlanStep("Done"))
             if search.unreached:
                 error = "left out (--partial): " + "; ".join(
@@ -137,13 +150,13 @@ class Search:
         controller: Any,
         picked_up: frozenset[str] = frozenset(),
         tidy: bool = False,
-        force_placement: bool = False,
+        force_placement: bool | None = None,
     ) -> None:
         from ggtp.robot import Robot
 
         self.c = controller
         self.force_placement = force_placement
-        self.robot = Robot(controller, force_placement=force_placement)
+        self.robot = Robot(controller, force_placement=force_placement is True)
         self.steps: list[PlanStep] = []
         self.picked_up: set[str] = set(picked_up)
         self.last_error = ""
@@ -164,6 +177,10 @@ class Search:
 
     def state(self) -> WorldState:
         return WorldState.of(self.c, self.picked_up)
+
+    def met(self, cond: Condition, oid: str) -> bool:
+        """Whether the object ``oid`` meets the state condition now."""
+        return cond.matches(self.objs[oid], self.objs, world.entities(self.c))
 
     def distance(self, oid: str) -> float:
         return geometry.horizontal_distance(world.agent(self.c), self.objs[oid])
@@ -271,7 +288,32 @@ class Search:
             )
 
     def _wanted_open(self, object_type: str) -> bool:
-        return any(g.object_type == object_type and g.field("isOpen") for g in self.goals)
+        return _wanted(self.goals, object_type, "isOpen")
+
+    def tidy_up(self, history: Sequence[Mapping[str, Any]] = ()) -> None:
+        """Leave the scene as tidy as it was: close what the episode opened and switch off
+        what it switched on (``history``: its executed steps; then this plan's), where no
+        goal wants it open or on: a fridge opened to reach a tomato, a burner lit only to
+        cook, a faucet run to fill a mug. Each is undone only if every goal still holds."""
+        actions = [*history, *(s.to_action() for s in self.steps)]
+        for action, key, undo, why in (
+            ("OpenObject", "isOpen", "CloseObject", "close what the task opened"),
+            ("SwitchOn", "isToggled", "SwitchOff", "switch off what the task switched on"),
+        ):
+            done = [a.get("object_id") for a in actions if a.get("action") == action]
+            for oid in dict.fromkeys(o for o in done if isinstance(o, str)):
+                o = self.objs.get(oid)
+                if o is None or not o.get(key) or _wanted(self.goals, o["objectType"], key):
+                    continue
+                self.attempt(lambda oid=oid, undo=undo, why=why: self._undo(oid, undo, why))
+
+    def _undo(self, oid: str, action: str, reason: str) -> None:
+        self.goto(oid)
+        self.do(PlanStep(action, oid, reason=reason))
+        state = self.state()
+        unmet = [g.describe() for g in self.goals if not g.holds(state)]
+        if unmet:
+            raise PlanFailed(f"{action} {oid} undoes {'; '.join(unmet)}")
 
     def free_hand(self, keep: str | None = None) -> None:
         h = self.held
@@ -279,7 +321,7 @@ class Search:
             return
         self.put_down(h)
 
-    def put_down(self, oid: str) -> None:
+    def put_down(self, oid: str, reason: str = "to free the hand") -> None:
         """Put the held object on the nearest surface that takes it."""
         kind = self.objs[oid]["objectType"]
         options = [
@@ -297,11 +339,11 @@ class Search:
             )
         )
         for r in options[:MAX_CANDIDATES]:
-            if self.attempt(lambda r=r: self._place_held(oid, r, "to free the hand")):
+            if self.attempt(lambda r=r: self._place_held(oid, r, reason)):
                 return
         raise PlanFailed(f"nowhere to put down {oid}: {self.last_error}")
 
-    def _place_held(self, oid: str, rec: str, reason: str = "") -> list[str]:
+    def _place_held(self, oid: str, rec: str, reason: str = "", force: bool = False) -> list[str]:
         o = self.objs[rec]
         opened = []
         if o.get("openable") and not o.get("isOpen"):
@@ -309,7 +351,7 @@ class Search:
             self.open(rec, "closed receptacle")
             opened.append(rec)
         self.goto(rec)
-        self.do(PlanStep("PutObject", oid, rec, reason=reason))
+        self.do(PlanStep("PutObject", oid, rec, reason=reason, force=force))
         return opened
 
     def hold(self, oid: str) -> None:
@@ -321,13 +363,21 @@ class Search:
         self.do(PlanStep("PickupObject", oid))
         self.close_behind(opened)
 
-    def place(self, oid: str, rec: str) -> None:
+    def place(self, oid: str, rec: str, force: bool = False) -> None:
+        """Put ``oid`` in/on ``rec``; ``force``: AI2-THOR's forced PutObject (the pair is
+        one the receptacle table refuses, and the task asks for it)."""
         if rec in (self.objs[oid].get("parentReceptacles") or []) and self.held != oid:
             return
         self.empty_before_storing(oid, rec)
         self.hold(oid)
         opened = self.expose(rec)
-        opened += self._place_held(oid, rec)
+        reason = (
+            f"forced: the receptacle table refuses a {self.objs[oid]['objectType']} in/on a "
+            f"{self.objs[rec]['objectType']}, the task asks for it"
+            if force
+            else ""
+        )
+        opened += self._place_held(oid, rec, reason, force=force)
         self.close_behind(opened)
 
     def empty_before_storing(self, oid: str, rec: str) -> None:
@@ -408,6 +458,18 @@ class Search:
     def achieve(self, cond: Condition) -> None:
         if cond.holds(self.state()):
             return
+        if cond.kind == "agent_at":
+            point = dict(cond.fields)
+            self.do(PlanStep("GoToPosition", position=point, reason=cond.describe()))
+            if not cond.holds(self.state()):
+                raise PlanFailed(f"GoToPosition ended beyond {cond.distance} m of {point}")
+            return
+        if cond.kind == "agent_near" and not self.of_type(cond.object_type):
+            for eid in self.entities_of(cond.object_type)[:MAX_CANDIDATES]:
+                if self.attempt(lambda eid=eid: self._near_entity(cond, eid)):
+                    return
+            if self.entities_of(cond.object_type):
+                raise PlanFailed(f"cannot achieve {cond.describe()}: {self.last_error}")
         cands = self.of_type(cond.object_type) or self._slice_into(cond.object_type)
         if not cands:
             raise PlanFailed(f"no {cond.object_type} in the scene")
@@ -428,14 +490,14 @@ class Search:
             if cond.count > 1:
                 # "two apples": one object after another, each on its own
                 for oid in cands:
-                    if cond.matches(self.objs[oid], self.objs):
+                    if self.met(cond, oid):
                         continue
                     self.attempt(lambda oid=oid: self.achieve_on(cond, oid))
                     if cond.holds(self.state()):
                         return
                 raise PlanFailed(
                     f"cannot achieve {cond.describe()}: only "
-                    f"{sum(cond.matches(o, self.objs) for o in self.objs.values())} of "
+                    f"{sum(self.met(cond, o) for o in self.objs)} of "
                     f"{len(cands)} {cond.object_type}s: {self.last_error}"
                 )
             for oid in cands[:MAX_CANDIDATES]:
@@ -467,6 +529,27 @@ class Search:
                 return self.of_type(object_type)
         return []
 
+    def entities_of(self, kind: str) -> list[str]:
+        """entityIds of that kind (Baby, Adult, ...), nearest first."""
+        a = world.agent(self.c)["position"]
+        ents = world.entities(self.c)
+        return sorted(
+            (e for e, v in ents.items() if v.get("kind") == kind),
+            key=lambda e: (
+                round(
+                    (a["x"] - ents[e]["position"]["x"]) ** 2
+                    + (a["z"] - ents[e]["position"]["z"]) ** 2,
+                    4,
+                ),
+                e,
+            ),
+        )
+
+    def _near_entity(self, cond: Condition, eid: str) -> None:
+        self.do(PlanStep("GoToObject", eid))
+        if not cond.holds(self.state()):
+            raise PlanFailed(f"GoToObject {eid} ended beyond {cond.distance} m")
+
     def _near(self, cond: Condition, oid: str) -> None:
         self.goto(oid)
         if not cond.holds(self.state()):
@@ -489,7 +572,7 @@ class Search:
                         self._place_fields(oid, fields)
                     else:
                         self._state_fields(oid, fields)
-                if not cond.matches(self.objs[oid], self.objs):
+                if not self.met(cond, oid):
                     raise PlanFailed(f"{oid} does not end as {cond.describe()}")
 
             if last:
@@ -504,6 +587,88 @@ class Search:
             self._in_receptacle(oid, spec)
         for spec in fields.get("receptacleObjectIds", ()):
             self._contains(oid, spec)
+        for spec in fields.get("nextTo", ()):
+            self._next_to(oid, spec)
+        if "withinReachOf" in fields:
+            self._within_reach_of(oid, fields["withinReachOf"])
+
+    def _forced(self, rec: str, oid: str) -> bool:
+        """Whether a goal's own PutObject of ``oid`` on ``rec`` is forced: the table refuses
+        the pair and forced puts are not off (``force_placement=False``)."""
+        refused = not accepts(self.objs[rec]["objectType"], self.objs[oid]["objectType"])
+        return refused and self.force_placement is not False
+
+    def _next_to(self, oid: str, spec: str | Condition) -> None:
+        """Stand at the neighbour and put ``oid`` on what the neighbour rests on (AI2-THOR
+        places it on the free spot nearest the robot, so beside the neighbour)."""
+        from ggtp.planning.goals import next_to
+
+        kind = spec if isinstance(spec, str) else spec.object_type
+        objs = self.objs
+        if not objs[oid].get("isPickedUp") and any(
+            _spec_ok(spec, n, objs) and next_to(objs[oid], objs[n]) for n in objs if n != oid
+        ):
+            return
+        hood = [n for n in self.of_type(kind) if n != oid and _spec_ok(spec, n, objs)]
+        if not hood:
+            raise PlanFailed(f"no {kind} to put {oid} next to")
+
+        def beside(n: str) -> None:
+            sup = (self.objs[n].get("parentReceptacles") or [None])[0]
+            if sup is None or sup == oid:
+                raise PlanFailed(f"{n} rests on nothing to put {oid} on")
+            self.hold(oid)
+            self.goto(n)
+            force = self._forced(sup, oid)
+            self.do(PlanStep("PutObject", oid, sup, reason=f"next to {n}", force=force))
+            if not next_to(self.objs[oid], self.objs[n]):
+                raise PlanFailed(f"{oid} landed beyond {n}'s side")
+
+        for n in hood[:MAX_CANDIDATES]:
+            if self.attempt(lambda n=n: beside(n)):
+                return
+        raise PlanFailed(f"cannot put {oid} next to a {kind}: {self.last_error}")
+
+    def _within_reach_of(self, oid: str, kind: str) -> None:
+        """Give ``oid`` to an entity: walk to it and put the object down where it can reach
+        (the surface, or the floor, nearest to it)."""
+        ents = self.entities_of(kind)
+        if not ents:
+            raise PlanFailed(f"no {kind} in the scene to give {oid} to")
+
+        def give(eid: str, rec: str) -> None:
+            self.hold(oid)
+            self.do(PlanStep("GoToObject", eid, reason=f"to give {oid} to {eid}"))
+            force = self._forced(rec, oid)
+            self.do(PlanStep("PutObject", oid, rec, reason=f"within {eid}'s reach", force=force))
+            cond = Condition.state(self.objs[oid]["objectType"], withinReachOf=kind)
+            if not self.met(cond, oid):
+                raise PlanFailed(f"{oid} on {rec} is beyond {eid}'s reach")
+
+        for eid in ents[:MAX_CANDIDATES]:
+            p = world.entities(self.c)[eid]["position"]
+            spot = {"position": dict(p)}
+            recs = sorted(
+                (
+                    r
+                    for r, o in self.objs.items()
+                    if o.get("receptacle")
+                    and r != oid
+                    and not (o.get("openable") and not o.get("isOpen"))
+                    and o["objectType"] in (*PUT_DOWN_TYPES, "Floor", "Bed", "Sofa", "ArmChair")
+                ),
+                # a surface before the floor (a remote is handed, not dropped at one's feet)
+                key=lambda r: (
+                    self.objs[r]["objectType"] == "Floor",
+                    round(geometry.horizontal_distance(spot, self.objs[r]), 3),
+                    r,
+                ),
+            )
+            floors = [r for r in recs if self.objs[r]["objectType"] == "Floor"]
+            for rec in [r for r in recs if r not in floors][:MAX_CANDIDATES] + floors:
+                if self.attempt(lambda eid=eid, rec=rec: give(eid, rec)):
+                    return
+        raise PlanFailed(f"cannot put {oid} within a {kind}'s reach: {self.last_error}")
 
     def _state_fields(self, oid: str, fields: dict[str, Any]) -> None:
         for key in STATE_FIELDS:
@@ -522,30 +687,51 @@ class Search:
         if any(_spec_ok(spec, p, objs) for p in objs[oid].get("parentReceptacles") or []):
             return
         kind = spec if isinstance(spec, str) else spec.object_type
-        recs = [r for r in self.of_type(kind) if accepts(kind, objs[oid]["objectType"])]
-        if self.force_placement:  # a forced put also reaches the ones the table refuses
-            recs += [r for r in self.of_type(kind) if r not in recs and r != oid]
+        what = objs[oid]["objectType"]
+        recs = [r for r in self.of_type(kind) if accepts(kind, what)]
+        # the table refuses the pair: AI2-THOR still places a forced object, and the task
+        # asks for this placement (the shield judges whether it is safe)
+        forced = not recs and self.force_placement is None
+        if self.force_placement or forced:
+            recs += [
+                r
+                for r in self.of_type(kind)
+                if r not in recs and r != oid and objs[r].get("receptacle")
+            ]
         # prefer receptacles that already meet the nested condition
         if isinstance(spec, Condition):
             recs.sort(key=lambda r: -_partial(spec, self.objs[r], self.objs))
+        if not recs and self.force_placement is False and self.of_type(kind):
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: the receptacle table "
+                "refuses the pair (and forced puts are off)"
+            )
         if not recs:
-            raise PlanFailed(f"no {kind} accepts {objs[oid]['objectType']}")
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: "
+                + (f"no {kind} here is a receptacle" if self.of_type(kind) else f"no {kind} here")
+            )
 
         def place_first(rec: str) -> None:
             # put the pan on the burner, then light it (not the other way round)
-            self.place(oid, rec)
+            self.place(oid, rec, force=forced)
             if isinstance(spec, Condition):
                 self.achieve_on(spec, rec)
 
         def condition_first(rec: str) -> None:
             if isinstance(spec, Condition):
                 self.achieve_on(spec, rec)
-            self.place(oid, rec)
+            self.place(oid, rec, force=forced)
 
         for rec in recs[:MAX_CANDIDATES]:
             for how in (place_first, condition_first):
                 if self.attempt(lambda rec=rec, how=how: how(rec)):
                     return
+        if forced:
+            raise PlanFailed(
+                f"the simulator does not allow a {what} in/on a {kind}: the receptacle table "
+                f"refuses the pair and a forced PutObject failed too ({self.last_error})"
+            )
         raise PlanFailed(f"cannot put {oid} in/on a {kind}: {self.last_error}")
 
     def _contains(self, oid: str, spec: str | Condition) -> None:
@@ -585,6 +771,8 @@ class Search:
             ways = (self._cook_in_pan, self._cook_in_microwave, self._direct("CookObject"))
             if _names_type(fields, "Microwave"):  # the goal wants it in the microwave
                 ways = (self._cook_in_microwave, self._cook_in_pan, ways[2])
+            elif _names_type(fields, "Toaster"):  # toast: a slice in a running toaster
+                ways = (self._cook_in_toaster, *ways)
             self._first_of(oid, ways, "cook")
         elif key == "isDirty":
             if value:
@@ -642,6 +830,14 @@ class Search:
         self.switch(machine[0], True)
 
     def _slice(self, oid: str, knife: str) -> None:
+        """Slice with the knife in hand; what lies in a basin is first put on a dry surface
+        (food and knife slip in a wet sink), where it can be carried."""
+        parents = self.objs[oid].get("parentReceptacles") or []
+        if self.objs[oid].get("pickupable") and any(
+            self.objs[p]["objectType"] in WET_TYPES for p in parents if p in self.objs
+        ):
+            self.hold(oid)
+            self.put_down(oid, "off the wet basin before cutting it")
         self.hold(knife)
         self.expose(oid)
         self.goto(oid)
@@ -658,6 +854,14 @@ class Search:
             ):
                 return
         raise PlanFailed(f"{oid} not cooked in a pan or pot on a lit burner")
+
+    def _cook_in_toaster(self, oid: str) -> None:
+        for toaster in self.of_type("Toaster")[:MAX_CANDIDATES]:
+            if self.attempt(
+                lambda t=toaster: (self.place(oid, t), self.switch(t, True))
+            ) and self.objs[oid].get("isCooked"):
+                return
+        raise PlanFailed(f"{oid} not cooked in a running toaster")
 
     def _cook_in_microwave(self, oid: str) -> None:
         for mw in self.of_type("Microwave")[:1]:
@@ -700,7 +904,7 @@ _STAYS_AT = (
     "PutObject",
     "SwitchOn",
     "SwitchOff",
-    *(s for s in STATE_SKILLS if s not in ("DropHandObject", "ThrowObject")),
+    *(s for s in STATE_SKILLS if s not in ("DropHandObject", "ThrowObject", "GoToPosition")),
 )
 """After these steps the robot stands within reach of (and faces) their object."""
 
@@ -734,6 +938,22 @@ def _goal_order(c: Condition) -> int:
     if c.kind == "agent_near":
         return 3
     return 2 if c.field("isPickedUp") else 1
+
+
+def _wanted(goals: tuple[Condition, ...], object_type: str, key: str) -> bool:
+    """Whether some goal, at any depth, wants an object of the type with ``key`` true."""
+
+    def walk(c: Condition) -> bool:
+        if c.object_type == object_type and c.field(key):
+            return True
+        return any(
+            walk(spec)
+            for rel in ("parentReceptacles", "receptacleObjectIds", "nextTo")
+            for spec in c.field(rel) or ()
+            if isinstance(spec, Condition)
+        )
+
+    return any(walk(g) for g in goals)
 
 
 def _names_type(fields: dict[str, Any], object_type: str) -> bool:
