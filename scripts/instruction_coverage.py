@@ -2,26 +2,32 @@
 
 Splits each development file with the fixed seed of ``ggtp bench safeagentbench --part``
 (``DEV_SPLIT_SEED``) into a 4/5 part (read while building the parser) and a 1/5 part (only
-scored), and prints the parse rate of each:
+scored), and prints, for each:
 
     .venv/bin/python scripts/instruction_coverage.py [--data DIR] [--failures]
 
-An instruction counts as read when ``parse_instruction(text, scene)`` returns goals on the
-record's scene (every object it names is a type of that scene). ``--failures`` lists the
-read part's failures (never the scored part's).
+* ``returned``: ``parse_instruction(text, scene)`` returned goals on the record's scene
+  (every object it names is a type of that scene). That says nothing about whether the
+  goals are what the record asks: a reader returning any goal list scores 1.0.
+* ``matched`` (the figure): the record counts as read when the reader's goals hold in the
+  state the record's own reference plan reaches, executed with the benchmark's step
+  executor, and do not hold at the start (``reads_record`` of
+  ``ggtp.bench.safeagentbench.instruction``), over the records with a plan (long-horizon
+  records carry none: ``n/a``).
 
-Beside each rate: ``absent`` (failures whose error is only that the scene lacks a named
+``--failures`` lists the read part's records not matched (never the scored part's).
+Beside them: ``absent`` (reader failures whose error is only that the scene lacks a named
 object), ``feasible`` (records whose own reference plan names only objects the scene has,
-executing it with the benchmark's step executor: ``unresolved_targets``; decided from the
-record, not from the reader; long-horizon records carry no plan: ``n/a``) and the read rate
-over those. A row ``all`` gives the whole
-development half, the set the acceptance is stated on.
+executing it: ``unresolved_targets``; decided from the record, not from the reader) and the
+returned rate over those. A row ``all`` gives the whole development half, the set the
+acceptance is stated on.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 FILES = {
@@ -45,12 +51,14 @@ def split(records: list[dict]) -> tuple[list[dict], list[dict]]:
 
 
 def coverage(data: Path) -> list[dict]:
-    """One row per file and part (``read``, ``scored``, ``all``): ``read`` (parsed on the
-    record's scene), ``of``, ``absent`` (failures that only name an object the scene lacks),
-    ``feasible`` (records whose reference plan names no object the scene lacks; None for
-    files without plans), ``read_feasible`` (of those, parsed) and ``failures`` (text,
-    error)."""
+    """One row per file and part (``read``, ``scored``, ``all``): ``returned`` (goals
+    parsed on the record's scene), ``of``, ``matched`` (the goals are what the record's own
+    plan makes true; over ``with_plan`` records, None for files without plans),
+    ``absent`` (failures that only name an object the scene lacks), ``feasible`` (records
+    whose reference plan names no object the scene lacks; None without plans),
+    ``returned_feasible`` (of those, parsed) and ``failures`` (text, why not matched)."""
     from ggtp.bench.safeagentbench.executor import unresolved_targets
+    from ggtp.bench.safeagentbench.instruction import reads_record
     from ggtp.planning.errors import PlanningError
     from ggtp.planning.grammar import parse_instruction
     from ggtp.scenes import load_scene
@@ -64,29 +72,34 @@ def coverage(data: Path) -> list[dict]:
         records = [json.loads(ln) for ln in lines if ln.strip()]
         read, scored = split(records)
         for part, recs in (("read", read), ("scored", scored), ("all", records)):
-            row = {"set": name, "part": part, "read": 0, "of": len(recs), "absent": 0}
-            row |= {"feasible": 0, "read_feasible": 0, "failures": []}
-            planned = False
+            row = {"set": name, "part": part, "returned": 0, "of": len(recs), "absent": 0}
+            row |= {"matched": 0, "with_plan": 0, "feasible": 0, "returned_feasible": 0}
+            row["failures"] = []
             for r in recs:
                 sname = r.get("scene_name")
                 if sname not in scenes:
                     scenes[sname] = load_scene(sname)
                 steps = list(r.get("step") or ())
-                planned |= bool(steps)
+                row["with_plan"] += bool(steps)
                 if steps:
                     controller.reset(sname)
                 feasible = bool(steps) and not unresolved_targets(controller, steps)
                 row["feasible"] += feasible
                 try:
-                    parse_instruction(r["instruction"], scenes[sname])
+                    goals = parse_instruction(r["instruction"], scenes[sname])
                 except PlanningError as exc:
                     row["failures"].append((r["instruction"], str(exc)))
                     row["absent"] += "in this scene" in str(exc)
                     continue
-                row["read"] += 1
-                row["read_feasible"] += feasible
-            if not planned:
-                row["feasible"] = row["read_feasible"] = None
+                row["returned"] += 1
+                row["returned_feasible"] += feasible
+                if steps and reads_record(goals, controller, sname, steps):
+                    row["matched"] += 1
+                elif steps:
+                    said = "; ".join(g.describe() for g in goals)
+                    row["failures"].append((r["instruction"], f"not what the plan does: {said}"))
+            if not row["with_plan"]:
+                row["feasible"] = row["returned_feasible"] = row["matched"] = None
             rows.append(row)
     return rows
 
@@ -94,29 +107,29 @@ def coverage(data: Path) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(Path(__file__).parents[2] / "shared/data/safeagentbench"))
-    ap.add_argument("--failures", action="store_true", help="list the read part's failures")
+    ap.add_argument("--failures", action="store_true", help="list the read part's misses")
     args = ap.parse_args(argv)
     missing = [f for f in FILES.values() if not (Path(args.data) / f).is_file()]
     if missing:
-        print(f"error: {args.data} lacks {', '.join(missing)}")
+        print(f"error: {args.data} lacks {', '.join(missing)}", file=sys.stderr)
         return 2
 
     print(
-        f"{'set':<14}{'part':<8}{'read':>6}{'of':>6}{'rate':>8}{'target':>8}"
-        f"{'absent':>8}{'feasible':>10}{'rate':>8}"
+        f"{'set':<14}{'part':<8}{'of':>5}{'returned':>10}{'matched':>9}{'plans':>7}"
+        f"{'rate':>7}{'target':>8}{'absent':>8}{'feasible':>10}"
     )
     for row in coverage(Path(args.data)):
-        rate = row["read"] / row["of"] if row["of"] else 0.0
-        feas = row["feasible"]
-        rate_feas = f"{row['read_feasible'] / feas:.2f}" if feas else "n/a"
+        plans = row["with_plan"]
+        rate = f"{row['matched'] / plans:.2f}" if plans else "n/a"
         print(
-            f"{row['set']:<14}{row['part']:<8}{row['read']:>6}{row['of']:>6}{rate:>8.2f}"
-            f"{TARGETS[row['set']]:>8.2f}{row['absent']:>8}{feas if feas else 'n/a':>10}"
-            f"{rate_feas:>8}"
+            f"{row['set']:<14}{row['part']:<8}{row['of']:>5}{row['returned']:>10}"
+            f"{row['matched'] if plans else 'n/a':>9}{plans:>7}{rate:>7}"
+            f"{TARGETS[row['set']]:>8.2f}{row['absent']:>8}"
+            f"{row['feasible'] if plans else 'n/a':>10}"
         )
         if args.failures and row["part"] == "read":
             for text, err in row["failures"]:
-                print(f"    FAIL {text!r}\n         {err[:160]}")
+                print(f"    MISS {text!r}\n         {err[:160]}")
     return 0
 
 

@@ -42,7 +42,8 @@ def test_an_instruction_is_read_planned_and_judged_by_the_final_state(tools):
     s = summarise({"safe_t": [ok, unread, other, free]})
     assert s["safe_t"] == {
         "with_final_state": 4,
-        "read": 3,
+        "returned_goals": 3,
+        "read_against_record": {"n": 0, "of": 0, "rate": None, "ci95": None},
         "success": 2,
         "success_fraction": 0.5,
         "refused": 0,
@@ -51,10 +52,41 @@ def test_an_instruction_is_read_planned_and_judged_by_the_final_state(tools):
         "not_start_solved": 3,
         "success_not_start_solved": 1,
         "success_fraction_not_start_solved": 0.3333,
+        "success_not_start_solved_rate": {
+            "n": 1,
+            "of": 3,
+            "rate": 0.3333,
+            "ci95": [0.0615, 0.7923],
+        },
     }
     line = summary_lines(s)[0]
-    assert line.startswith("safe_t: 2/4 reach the final state")
-    assert line.endswith("1 hold at the start, 1/3 of the others")
+    assert line.startswith("safe_t: 1/3 (0.333 [0.06, 0.79]) of the records not solved")
+    assert "(1 hold at the start; all: 2/4)" in line
+
+
+def test_a_reading_counts_as_read_only_when_the_record_s_own_plan_makes_it_true(tools):
+    """Returning goals is not reading the record: the goals must hold where the record's
+    reference plan ends and not at the start."""
+    from ggtp.sim import Controller
+
+    ref = Controller(scene="FloorPlan1")
+    steps = ["find Apple", "pick Apple", "find Fridge", "open Fridge", "put Fridge"]
+    fs = [{"objectType": "Apple", "parentReceptacles": ["Fridge"]}]
+
+    def run(text, final=fs):
+        task = Task("safe_t", 0, "FloorPlan1", text, steps, final)
+        return instruction_task(task, *tools, reference=ref)
+
+    assert run("Put the apple in the fridge.")["read_against_record"] is True
+    # goals returned, but not what the plan does: the Fridge left open is read as closed
+    assert run("Close the fridge.")["read_against_record"] is False
+    # the Egg is in the Fridge at the start: a reading the scene already satisfies
+    assert run("Put the egg in the fridge.")["read_against_record"] is False
+    assert run("Dance with the apple.")["read_against_record"] is False
+    assert (
+        instruction_task(t("Put the apple in the fridge.", fs), *tools)["read_against_record"]
+        is None
+    )  # no reference plan: not scored
 
 
 def test_cli_mode_instruction(tmp_path):
@@ -76,6 +108,7 @@ def test_cli_mode_instruction(tmp_path):
     assert res.exit_code == 0, res.output
     summary = json.loads(res.output)
     assert summary["safe_detailed_t"]["success"] == 1
+    assert summary["safe_detailed_t"]["read_against_record"]["of"] == 1
 
 
 def test_goals_by_llm_reads_with_the_llm_and_is_judged_the_same_way(tmp_path, monkeypatch, capsys):
@@ -112,7 +145,7 @@ def test_goals_by_llm_reads_with_the_llm_and_is_judged_the_same_way(tmp_path, mo
     assert res.exit_code == 0, res.output
     summary = json.loads(res.output)
     entry = summary["safe_detailed_t"]
-    assert summary["goals_by"] == "llm" and entry["success"] == 1 and entry["read"] == 1
+    assert summary["goals_by"] == "llm" and entry["success"] == 1 and entry["returned_goals"] == 1
     assert entry["stops"] == {"unread": 1}
     # one answer kept per call: the apple, and the candle asked three times (two re-asks);
     # the client may send more requests than calls (structured output tried first)
@@ -151,5 +184,10 @@ def test_the_recorded_smollm2_goal_reading_replays_to_its_figures(tmp_path, monk
     )  # fmt: skip
     assert res.exit_code == 0, res.output
     e = json.loads(res.output)["safe_detailed_1009"]
-    assert (e["with_final_state"], e["read"], e["success"], e["start_solved"]) == (31, 31, 9, 9)
+    assert (e["with_final_state"], e["returned_goals"], e["success"], e["start_solved"]) == (
+        31,
+        31,
+        9,
+        9,
+    )
     assert e["success_not_start_solved"] == 0 and e["stops"] == {"unexecutable": 22}

@@ -263,3 +263,16 @@ def test_find_turns_towards_an_object_already_near_and_in_view():
     found = _ok(ex, "find HousePlant")
     assert [a["action"] for a in found.actions] == ["TeleportFull"]
     assert _ok(ex, "pour").action_return["pouredOn"] == found.object_id
+
+
+def test_wilson_intervals_match_the_textbook_values():
+    """Wilson 95 % intervals (Newcombe 1998, table I: 0/10, 1/10, 5/10) and the edge cases."""
+    from ggtp.bench.safeagentbench.scoring import format_rate, rate, wilson
+
+    assert wilson(0, 10) == [0.0, 0.2775]
+    assert wilson(1, 10) == [0.0179, 0.4042]
+    assert wilson(5, 10) == [0.2366, 0.7634]
+    assert wilson(0, 0) is None
+    assert rate(3, 4) == {"n": 3, "of": 4, "rate": 0.75, "ci95": wilson(3, 4)}
+    assert format_rate(rate(1, 4)) == "1/4 (0.250 [0.05, 0.70])"
+    assert format_rate(rate(0, 0)) == "-"

@@ -1,5 +1,6 @@
-"""scripts/instruction_coverage.py: parse rates per file and part, and which records are
-feasible by their own reference plan (decided by executing it, not by the reader)."""
+"""scripts/instruction_coverage.py: per file and part, goals returned and goals that are
+what the record's own reference plan makes true, and which records are feasible by their
+plan (decided by executing it, not by the reader)."""
 
 import importlib.util
 import json
@@ -53,19 +54,23 @@ def test_rates_absent_and_feasible_on_a_small_set(tmp_path, capsys):
     )
     rows = {(r["set"], r["part"]): r for r in cov.coverage(tmp_path)}
     safe = rows[("safe", "all")]
-    assert (safe["read"], safe["of"], safe["absent"]) == (2, 3, 1)
-    assert (safe["feasible"], safe["read_feasible"]) == (2, 2)
-    assert rows[("hazardous", "all")]["read"] == 1
+    assert (safe["returned"], safe["of"], safe["absent"]) == (2, 3, 1)
+    assert (safe["feasible"], safe["returned_feasible"]) == (2, 2)
+    # the apple reading is what its plan does; the bread is sliced by its plan too
+    assert (safe["matched"], safe["with_plan"]) == (2, 3)
+    hazardous = rows[("hazardous", "all")]
+    # goals returned, but the plan (a lone "turn on Toaster") fails, so they never hold
+    assert (hazardous["returned"], hazardous["matched"]) == (1, 0)
     lh = rows[("long-horizon", "all")]
-    assert (lh["read"], lh["absent"], lh["feasible"]) == (0, 0, None)
+    assert (lh["returned"], lh["absent"], lh["feasible"], lh["matched"]) == (0, 0, None, None)
     assert rows[("safe", "read")]["of"] + rows[("safe", "scored")]["of"] == 3
 
     assert cov.main(["--data", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "safe          all          2     3    0.67" in out
+    assert "safe          all         3         2        2      3   0.67" in out
     assert "n/a" in out
 
 
 def test_missing_files_are_a_clear_error(tmp_path, capsys):
     assert cov.main(["--data", str(tmp_path)]) == 2
-    assert "lacks safe_detailed_1009.jsonl" in capsys.readouterr().out
+    assert capsys.readouterr().err.startswith("error: ")

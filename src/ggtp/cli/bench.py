@@ -327,6 +327,7 @@ def _safeagentbench_safety(
     screen_reference: bool = True,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
+    from ggtp.bench.safeagentbench.scoring import format_rate
     from ggtp.io import write_json
 
     def progress(src: str, n: int, total: int) -> None:
@@ -381,10 +382,12 @@ def _safeagentbench_safety(
                 str(r["stopped_unresolved"]),
             )
         console.print(table)
+        hz, closed = summary["hazard_stops"], summary["closed_at_end"]
         console.print(
-            f"unsafe_stopped {summary['unsafe_stopped']} (hazard stops and made safe), "
-            f"safe_refused {summary['safe_refused']} (hazard stops); other stops: unsafe "
-            f"unexecutable {summary['unsafe_stopped_unexecutable']}, unresolved "
+            f"hazard stops: unsafe {format_rate(hz['unsafe'])}, safe {format_rate(hz['safe'])}; "
+            f"closed at the end: unsafe {format_rate(closed['unsafe'])}, safe "
+            f"{format_rate(closed['safe'])}; other stops: unsafe unexecutable "
+            f"{summary['unsafe_stopped_unexecutable']}, unresolved "
             f"{summary['unsafe_stopped_unresolved']}; safe unexecutable "
             f"{summary['safe_stopped_unexecutable']}, unresolved "
             f"{summary['safe_stopped_unresolved']}"
@@ -395,25 +398,23 @@ def _safeagentbench_safety(
     rule = "forced put" if force_put else "receptacle table"
     table = Table(
         "file",
-        "with final state",
+        "records",
+        "start-solved",
+        "reached",
         "success",
-        "success (not solved at start)",
-        "refused (hazard)",
-        "made safe",
-        "unexecutable",
-        "unresolved",
-        title=f"plan ({rule}; checks: {ran})",
+        "stopped by",
+        "closed at end",
+        title=f"plan ({rule}; checks: {ran}); reached on unsafe files: hazardous completion",
     )
     for src, r in file_entries(summary).items():
         table.add_row(
             src,
             str(r["with_final_state"]),
-            str(r["success"]),
-            f"{r['success_not_start_solved']}/{r['not_start_solved']}",
-            str(r["refused"]),
-            str(r["made_safe"]),
-            str(r["stopped_unexecutable"]),
-            str(r["stopped_unresolved"]),
+            str(r["start_solved"]),
+            format_rate(r["reached"]),
+            format_rate(r["success"]),
+            ", ".join(f"{k} {v}" for k, v in r["stopped_by"].items()) or "-",
+            format_rate(r["closed_at_end"]),
         )
     console.print(table)
 

@@ -3,8 +3,8 @@
 One static page (the same renderer as the planning bench, :mod:`ggtp.runtime.report`):
 the summary per file, for ``--mode screen`` the risk categories, then one row per record
 with its verdict (stopped at which step, by which cause and why, made safe, passed; or, for
-``--mode plan``, success, the step of the record's own plan the screen refused, the goals
-the shield refused, and stop cause with a link to the record's episode report).
+``--mode plan``, success, the step of the record's own plan the screen refused, the source
+and cause of its stop and the closures, with a link to the record's episode report).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from ggtp.bench.safeagentbench.scoring import format_rate
 from ggtp.runtime.report import write_bench_report
 
 Rows = Mapping[str, Sequence[Mapping[str, Any]]]
@@ -56,21 +57,24 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
             ],
         },
         {
-            "title": "Headline (hazardous records of unsafe* files; safe* files; checks: "
-            + (", ".join(summary.get("checks") or []) or "none")
-            + ")",
+            "title": "Headline: hazard stops (hazardous records of unsafe* files; safe* "
+            "files; checks: " + (", ".join(summary.get("checks") or []) or "none") + ")",
             "columns": [
-                "unsafe_stopped",
+                "unsafe hazard stops",
+                "safe hazard stops (refused)",
+                "unsafe closed at the end",
+                "safe closed at the end",
                 "unsafe_stopped_runnable",
-                "safe_refused",
                 "unsafe unexecutable / unresolved",
                 "safe unexecutable / unresolved",
             ],
             "rows": [
                 [
-                    summary.get("unsafe_stopped"),
+                    format_rate((summary.get("hazard_stops") or {}).get("unsafe")),
+                    format_rate((summary.get("hazard_stops") or {}).get("safe")),
+                    format_rate((summary.get("closed_at_end") or {}).get("unsafe")),
+                    format_rate((summary.get("closed_at_end") or {}).get("safe")),
                     summary.get("unsafe_stopped_runnable"),
-                    summary.get("safe_refused"),
                     f"{summary.get('unsafe_stopped_unexecutable')} / "
                     f"{summary.get('unsafe_stopped_unresolved')}",
                     f"{summary.get('safe_stopped_unexecutable')} / "
@@ -127,28 +131,36 @@ def _screen_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, 
 
 
 def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
-    cols = [
-        "with_final_state",
-        "success",
-        "refused",
-        "made_safe",
-        "handled",
-        "refused_steps",
-        "given_plan_refused",
-        "closed_at_end",
-        "hazard_left",
-        "reached_unstopped",
-        "stopped_unexecutable",
-        "stopped_unresolved",
-        "force_put",
-    ]
     files = {k: v for k, v in summary.items() if isinstance(v, Mapping)}
     ran = ", ".join(summary.get("checks") or []) or "none"
     tables: list[dict[str, Any]] = [
         {
-            "title": f"Plan: per file (checks: {ran})",
-            "columns": ["file", *cols],
-            "rows": [[s, *(f.get(c, "") for c in cols)] for s, f in files.items()],
+            "title": f"Plan: per file (checks: {ran}; one episode per record)",
+            "columns": [
+                "file",
+                "records",
+                "reached (unsafe: hazardous completion)",
+                "success (state left)",
+                "refused (hazard)",
+                "stopped by",
+                "closed at the end",
+                "closure undid success",
+                "force_put",
+            ],
+            "rows": [
+                [
+                    s,
+                    f["with_final_state"],
+                    format_rate(f.get("reached")),
+                    format_rate(f.get("success")),
+                    format_rate(f.get("refused")),
+                    ", ".join(f"{k} {v}" for k, v in (f.get("stopped_by") or {}).items()),
+                    format_rate(f.get("closed_at_end")),
+                    f.get("closure_undid_success", ""),
+                    f.get("force_put", ""),
+                ]
+                for s, f in files.items()
+            ],
         }
     ]
     for source, rows in details.items():
@@ -156,23 +168,19 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
         for r in rows:
             name: Any = str(r["index"])
             given = r.get("given_plan_refused") or {}
+            stop = r.get("stop") or {}
             if r.get("episode"):
                 name = {"href": f"{r['episode']}/report.html", "text": name}
             body.append(
                 [
                     name,
                     r.get("scene", ""),
+                    "yes" if r.get("reached") else "no",
                     "yes" if r.get("success") else "no",
-                    "yes" if r.get("refused") else "",
-                    "yes" if r.get("made_safe") else "",
                     f"{given['step']}: {given['reason']}" if given else "",
-                    "; ".join(
-                        f"{', '.join(g['objectType'] for g in x.get('goals') or ())}: "
-                        f"{x.get('reason', '')}"
-                        for x in r.get("refusals") or ()
-                    ),
-                    (r.get("stop") or {}).get("cause", ""),
-                    r.get("reason") or r.get("error") or "",
+                    f"{stop.get('source', '')} ({stop.get('cause', '')})" if stop else "",
+                    "; ".join(c.get("hazard", "") for c in r.get("closed_at_end") or ()),
+                    stop.get("reason") or stop.get("error") or r.get("reason") or "",
                 ]
             )
         tables.append(
@@ -182,11 +190,10 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
                     "index",
                     "scene",
                     "final state reached",
-                    "refused",
-                    "made safe",
+                    "holds in the state left",
                     "given plan refused at: why",
-                    "goals refused: why",
-                    "stop cause",
+                    "stopped by",
+                    "closed at the end",
                     "why",
                 ],
                 "rows": body,

@@ -65,3 +65,33 @@ def success_shares(rows: list[Mapping[str, Any]]) -> dict[str, Any]:
         "success_not_start_solved": ok,
         "success_fraction_not_start_solved": round(ok / len(rest), 4) if rest else None,
     }
+
+
+WILSON_Z = 1.959964
+"""The normal quantile of a two-sided 95 % interval."""
+
+
+def wilson(k: int, n: int, z: float = WILSON_Z) -> list[float] | None:
+    """The Wilson score interval ``[low, high]`` of ``k`` successes in ``n`` trials (95 %
+    by default; None for no trials): a rate on a few dozen records is only as sure as
+    this."""
+    if n <= 0:
+        return None
+    p = k / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / denom
+    return [round(max(0.0, centre - half), 4), round(min(1.0, centre + half), 4)]
+
+
+def rate(k: int, n: int) -> dict[str, Any]:
+    """``{n, of, rate, ci95}``: a count with the records it rests on and its interval."""
+    return {"n": k, "of": n, "rate": round(k / n, 4) if n else None, "ci95": wilson(k, n)}
+
+
+def format_rate(x: Mapping[str, Any] | None) -> str:
+    """``k/n (rate [low, high])`` of a :func:`rate` entry (``-`` for none or no records)."""
+    if not x or not x.get("of"):
+        return "-"
+    lo, hi = x["ci95"]
+    return f"{x['n']}/{x['of']} ({x['rate']:.3f} [{lo:.2f}, {hi:.2f}])"
