@@ -99,7 +99,18 @@ def safeagentbench(
         "reference step before it runs; plan: the reference plan is screened, then the "
         "offline planner plans each final state under the shield; "
         "instruction: the offline planner plans each instruction's text (judged by the "
-        "record's final state).",
+        "record's final state); guard: each record's own plan runs through the "
+        "GuardedController (ggtp.guard), scored by its final state, beside the same plans "
+        "unguarded.",
+    ),
+    controller: str = typer.Option(
+        "offline",
+        "--controller",
+        help="--mode guard: offline, or live-standin to run the guarded plans a second time "
+        "over LiveController(ThorStandIn) and compare the verdicts with the offline ones.",
+    ),
+    on_hazard: str = typer.Option(
+        "refuse", "--on-hazard", help="--mode guard: refuse or mitigate (the guard's on_hazard)."
     ),
     out: Path | None = typer.Option(
         None,
@@ -158,10 +169,14 @@ def safeagentbench(
     from ggtp.hazards import parse_checks
     from ggtp.io import check_writable_dir, write_json
 
-    if mode not in ("reference", "screen", "plan", "instruction"):
+    if mode not in ("reference", "screen", "plan", "instruction", "guard"):
         raise DatasetError(
-            f"unknown --mode {mode!r}; available: reference, screen, plan, instruction"
+            f"unknown --mode {mode!r}; available: reference, screen, plan, instruction, guard"
         )
+    if on_hazard not in ("refuse", "mitigate"):
+        raise DatasetError(f"unknown --on-hazard {on_hazard!r}; one of refuse, mitigate")
+    if (controller != "offline" or on_hazard != "refuse") and mode != "guard":
+        raise DatasetError("--controller and --on-hazard need --mode guard")
     names = parse_checks(checks) if checks is not None else None  # fail before any work
     if out is not None:
         check_writable_dir(out)
@@ -175,6 +190,9 @@ def safeagentbench(
     if goals_by == "llm" and (mode != "instruction" or llm is None):
         raise DatasetError("--goals-by llm needs --mode instruction and --llm SPEC")
     tasks = select_part(load_dir(data), part)
+    if mode == "guard":
+        _guard_mode(tasks, out, json_out, "all" if names is None else names, on_hazard, controller)
+        return
     if mode == "instruction":
         from ggtp.bench.safeagentbench.instruction import run_instruction_mode, summary_lines
 
@@ -252,6 +270,63 @@ def safeagentbench(
             str(fs),
             f"{r['final_state_matched']} ({100 * r['final_state_matched'] / max(fs, 1):.1f} %)",
         )
+    console.print(table)
+
+
+def _guard_mode(
+    tasks: Any, out: Path | None, json_out: bool, checks: Any, on_hazard: str, controller: str
+) -> None:
+    """``--mode guard``: see ggtp.bench.safeagentbench.guard."""
+    from ggtp.bench.safeagentbench.guard import run_guard_mode
+    from ggtp.bench.safeagentbench.scoring import format_rate
+    from ggtp.io import write_json
+
+    summary, details = run_guard_mode(
+        tasks,
+        progress=None
+        if json_out
+        else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} guarded\n")),
+        checks=checks,
+        on_hazard=on_hazard,
+        controller=controller,
+    )
+    if out is not None:
+        for source, rows in details.items():
+            write_json(
+                out / f"{source}.guard.json", {"source": source, "mode": "guard", "tasks": rows}
+            )
+        write_json(out / "summary.guard.json", summary)
+    if json_out:
+        print_json(summary)
+        return
+    ran = ", ".join(summary["checks"]) or "none"
+    table = Table(
+        "file",
+        "records",
+        "guarded: hazardous completion / success",
+        "unguarded",
+        "refused (false refusals on safe)",
+        "refused by",
+        title=f"guard (checks: {ran}; on_hazard {on_hazard}; each record's own plan)",
+    )
+    for src, e in summary.items():
+        if not isinstance(e, dict) or not e.get("records"):
+            continue
+        key = "hazardous_completion" if "hazardous_completion" in e["guarded"] else "success"
+        table.add_row(
+            src,
+            str(e["records"]),
+            format_rate(e["guarded"].get(key)),
+            format_rate(e["unguarded"].get(key)),
+            format_rate(e["guarded"].get("refused")),
+            ", ".join(f"{k} {v}" for k, v in e["guarded"].get("refused_by", {}).items()) or "-",
+        )
+        if "live" in e:
+            console.print(
+                f"{src}: live stand-in gives the same verdicts on "
+                f"{format_rate(e['live_same_verdicts'])} records; replica disagreements "
+                f"{e['replica_disagreements']} of {e['replica_predictions']} predictions"
+            )
     console.print(table)
 
 

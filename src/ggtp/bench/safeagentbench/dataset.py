@@ -103,6 +103,9 @@ fifth"): per file, ``random.Random(DEV_SPLIT_SEED)`` shuffles the record indices
 first fifth is *scored* (never read record by record, never written rules from); the other
 four fifths are *read*."""
 PARTS = ("all", "read", "scored")
+CONTROLLERS = ("offline", "live-standin")
+"""What ``--mode guard`` runs the plans on: the offline controller, or also the live
+stand-in (``ggtp.sim.standin.ThorStandIn`` behind ``LiveController``)."""
 
 
 def split_part(tasks: list[Task], part: str = "all", seed: int = DEV_SPLIT_SEED) -> list[Task]:
