@@ -84,8 +84,8 @@ class LoggedShield(Shield):
         super().__init__(*args, **kwargs)
         self.refusals: list[dict[str, Any]] = []
 
-    def guard(self, controller: Any, step: Any, now: Any = None) -> Any:
-        decision = super().guard(controller, step, now)
+    def guard(self, controller: Any, step: Any, now: Any = None, **kwargs: Any) -> Any:
+        decision = super().guard(controller, step, now, **kwargs)
         if decision.refused and getattr(step, "origin", "") != "shield":
             found = [h for h in decision.hazards if h.reason and h.reason in decision.refused]
             first = (found or decision.hazards or [None])[0]
