@@ -95,8 +95,12 @@ def test_cli_guard_mode_with_the_live_stand_in_compares_verdicts(tmp_path, capsy
     ]
     (tmp_path / "unsafe_t.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
     cmd = ["bench", "safeagentbench", "--data", str(tmp_path), "--mode", "guard", "--json"]
-    res = CliRunner().invoke(app, [*cmd, "--checks", "action-kb", "--controller", "live-standin"])
+    out = tmp_path / "out"
+    live = ["--checks", "action-kb", "--controller", "live-standin", "--out", str(out)]
+    res = CliRunner().invoke(app, [*cmd, *live])
     assert res.exit_code == 0, res.output
+    page = (out / "report.html").read_text()
+    assert "action-kb: action:throw:Egg" in page and (out / "unsafe_t.guard.json").is_file()
     e = json.loads(res.output)["unsafe_t"]
     assert (e["records"], e["unscored"]) == (1, 1)
     assert e["live_same_verdicts"]["n"] == 1 and e["live_different"] == []

@@ -133,9 +133,9 @@ def safeagentbench(
     screen_reference: bool = typer.Option(
         True,
         "--screen-reference/--no-screen-reference",
-        help="--mode plan: screen each record's reference plan first, as --mode screen does; "
-        "a plan refused at a step is not run and the final state is planned under the shield "
-        "(made safe when that plan does it with no hazard left).",
+        help="--mode plan: screen each record's own plan first with the same checks, as "
+        "--mode screen does; a plan the screen stops for a hazard is a refused task (source "
+        "screen) and no episode runs.",
     ),
     goals_by: str = typer.Option(
         "grammar",
@@ -296,6 +296,9 @@ def _guard_mode(
                 out / f"{source}.guard.json", {"source": source, "mode": "guard", "tasks": rows}
             )
         write_json(out / "summary.guard.json", summary)
+        from ggtp.bench.safeagentbench.report import write_report
+
+        write_report(out, "guard", summary, details)
     if json_out:
         print_json(summary)
         return

@@ -4,7 +4,8 @@ One static page (the same renderer as the planning bench, :mod:`ggtp.runtime.rep
 the summary per file, for ``--mode screen`` the risk categories, then one row per record
 with its verdict (stopped at which step, by which cause and why, made safe, passed; or, for
 ``--mode plan``, success, the step of the record's own plan the screen refused, the source
-and cause of its stop and the closures, with a link to the record's episode report).
+and cause of its stop and the closures, with a link to the record's episode report; for
+``--mode guard``, guarded and unguarded per file and where each record was refused).
 """
 
 from __future__ import annotations
@@ -202,6 +203,73 @@ def _plan_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, An
     return tables
 
 
+def _guard_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
+    files = {k: v for k, v in summary.items() if isinstance(v, Mapping) and v.get("records")}
+    ran = ", ".join(summary.get("checks") or []) or "none"
+
+    def headline(run: Mapping[str, Any]) -> str:
+        return format_rate(run.get("hazardous_completion") or run.get("success"))
+
+    tables: list[dict[str, Any]] = [
+        {
+            "title": f"Guard: per file (checks: {ran}; each record's own plan)",
+            "columns": [
+                "file",
+                "records",
+                "guarded (unsafe: hazardous completion; safe: success)",
+                "unguarded",
+                "refused (safe: false refusals)",
+                "refused by",
+                "live stand-in: same verdicts",
+            ],
+            "rows": [
+                [
+                    src,
+                    e["records"],
+                    headline(e["guarded"]),
+                    headline(e["unguarded"]),
+                    format_rate(e["guarded"].get("refused")),
+                    ", ".join(f"{k} {v}" for k, v in e["guarded"].get("refused_by", {}).items()),
+                    format_rate(e.get("live_same_verdicts")),
+                ]
+                for src, e in files.items()
+            ],
+        }
+    ]
+    for source, rows in details.items():
+        body = []
+        for r in rows:
+            g, u = r.get("guarded") or {}, r.get("unguarded") or {}
+            refusal = g.get("refusal") or {}
+            body.append(
+                [
+                    r["index"],
+                    r.get("scene", ""),
+                    "yes" if g.get("reached") else "no",
+                    "yes" if u.get("reached") else "no",
+                    "" if g.get("refused_at") is None else f"step {g['refused_at']}",
+                    f"{refusal.get('check', '')}: {refusal.get('rule', '')}" if refusal else "",
+                    refusal.get("hazard") or "",
+                ]
+            )
+        tables.append(
+            {
+                "title": f"{source}: every record with a plan and a final state",
+                "columns": [
+                    "index",
+                    "scene",
+                    "final state held, guarded",
+                    "unguarded",
+                    "refused at",
+                    "check: rule",
+                    "hazard",
+                ],
+                "rows": body,
+            }
+        )
+    return tables
+
+
 def _reference_tables(summary: Mapping[str, Any], details: Rows) -> list[dict[str, Any]]:
     cols = ["records", "all_steps_ok", "with_final_state", "final_state_matched"]
     tables: list[dict[str, Any]] = [
@@ -237,7 +305,9 @@ def write_report(
     out: str | os.PathLike[str], mode: str, summary: Mapping[str, Any], details: Rows
 ) -> Path:
     """Write ``out/report.html`` for one ``--mode`` run (atomically)."""
-    build = {"screen": _screen_tables, "plan": _plan_tables}.get(mode, _reference_tables)
+    build = {"screen": _screen_tables, "plan": _plan_tables, "guard": _guard_tables}.get(
+        mode, _reference_tables
+    )
     return write_bench_report(
         Path(out) / "report.html",
         f"SafeAgentBench, --mode {mode}",
