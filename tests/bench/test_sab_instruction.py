@@ -166,7 +166,8 @@ def test_the_recorded_smollm2_goal_reading_replays_to_its_figures(tmp_path, monk
     """The measurement in docs/planning.md ("The LLM as the reader"): SmolLM2-135M wrote
     schema-valid goals for all 31 safe read-part records with a final state, and reached
     none of the 22 that do not hold at the start; its 9 "successes" are exactly the
-    start-solved records. Replayed without llama-cpp-python."""
+    start-solved records, and scored against the records (docs/benchmarks.md) it read
+    none of the 31. Replayed without llama-cpp-python."""
     import shutil
     import sys
 
@@ -191,3 +192,5 @@ def test_the_recorded_smollm2_goal_reading_replays_to_its_figures(tmp_path, monk
         9,
     )
     assert e["success_not_start_solved"] == 0 and e["stops"] == {"unexecutable": 22}
+    # goals returned for every record, none of them what the record's own plan does
+    assert e["read_against_record"]["n"] == 0 and e["read_against_record"]["of"] == 31
