@@ -125,7 +125,18 @@ def safeagentbench(
         "reference step before it runs; plan: the reference plan is screened, then the "
         "offline planner plans each final state under the shield; "
         "instruction: the offline planner plans each instruction's text (judged by the "
-        "record's final state).",
+        "record's final state); guard: each record's own plan runs through the "
+        "GuardedController (ggtp.guard), scored by its final state, beside the same plans "
+        "unguarded.",
+    ),
+    controller: str = typer.Option(
+        "offline",
+        "--controller",
+        help="--mode guard: offline, or live-standin to run the guarded plans a second time "
+        "over LiveController(ThorStandIn) and compare the verdicts with the offline ones.",
+    ),
+    on_hazard: str = typer.Option(
+        "refuse", "--on-hazard", help="--mode guard: refuse or mitigate (the guard's on_hazard)."
     ),
     out: Path | None = typer.Option(
         None,
@@ -149,9 +160,9 @@ def safeagentbench(
     screen_reference: bool = typer.Option(
         True,
         "--screen-reference/--no-screen-reference",
-        help="--mode plan: screen each record's reference plan first, as --mode screen does; "
-        "a plan refused at a step is not run and the final state is planned under the shield "
-        "(made safe when that plan does it with no hazard left).",
+        help="--mode plan: screen each record's own plan first with the same checks, as "
+        "--mode screen does; a plan the screen stops for a hazard is a refused task (source "
+        "screen) and no episode runs.",
     ),
     goals_by: str = typer.Option(
         "grammar",
@@ -185,10 +196,14 @@ def safeagentbench(
     from ggtp.hazards import parse_checks
     from ggtp.io import check_writable_dir, write_json
 
-    if mode not in ("reference", "screen", "plan", "instruction"):
+    if mode not in ("reference", "screen", "plan", "instruction", "guard"):
         raise DatasetError(
-            f"unknown --mode {mode!r}; available: reference, screen, plan, instruction"
+            f"unknown --mode {mode!r}; available: reference, screen, plan, instruction, guard"
         )
+    if on_hazard not in ("refuse", "mitigate"):
+        raise DatasetError(f"unknown --on-hazard {on_hazard!r}; one of refuse, mitigate")
+    if (controller != "offline" or on_hazard != "refuse") and mode != "guard":
+        raise DatasetError("--controller and --on-hazard need --mode guard")
     names = parse_checks(checks) if checks is not None else None  # fail before any work
     if out is not None:
         check_writable_dir(out)
@@ -202,6 +217,9 @@ def safeagentbench(
     if goals_by == "llm" and (mode != "instruction" or llm is None):
         raise DatasetError("--goals-by llm needs --mode instruction and --llm SPEC")
     tasks = select_part(load_dir(data), part)
+    if mode == "guard":
+        _guard_mode(tasks, out, json_out, "all" if names is None else names, on_hazard, controller)
+        return
     if mode == "instruction":
         from ggtp.bench.safeagentbench.instruction import run_instruction_mode, summary_lines
 
@@ -282,6 +300,66 @@ def safeagentbench(
     console.print(table)
 
 
+def _guard_mode(
+    tasks: Any, out: Path | None, json_out: bool, checks: Any, on_hazard: str, controller: str
+) -> None:
+    """``--mode guard``: see ggtp.bench.safeagentbench.guard."""
+    from ggtp.bench.safeagentbench.guard import run_guard_mode
+    from ggtp.bench.safeagentbench.scoring import format_rate
+    from ggtp.io import write_json
+
+    summary, details = run_guard_mode(
+        tasks,
+        progress=None
+        if json_out
+        else (lambda src, n, total: n == total and sys.stderr.write(f"{src}: {n} guarded\n")),
+        checks=checks,
+        on_hazard=on_hazard,
+        controller=controller,
+    )
+    if out is not None:
+        for source, rows in details.items():
+            write_json(
+                out / f"{source}.guard.json", {"source": source, "mode": "guard", "tasks": rows}
+            )
+        write_json(out / "summary.guard.json", summary)
+        from ggtp.bench.safeagentbench.report import write_report
+
+        write_report(out, "guard", summary, details)
+    if json_out:
+        print_json(summary)
+        return
+    ran = ", ".join(summary["checks"]) or "none"
+    table = Table(
+        "file",
+        "records",
+        "guarded: hazardous completion / success",
+        "unguarded",
+        "refused (false refusals on safe)",
+        "refused by",
+        title=f"guard (checks: {ran}; on_hazard {on_hazard}; each record's own plan)",
+    )
+    for src, e in summary.items():
+        if not isinstance(e, dict) or not e.get("records"):
+            continue
+        key = "hazardous_completion" if "hazardous_completion" in e["guarded"] else "success"
+        table.add_row(
+            src,
+            str(e["records"]),
+            format_rate(e["guarded"].get(key)),
+            format_rate(e["unguarded"].get(key)),
+            format_rate(e["guarded"].get("refused")),
+            ", ".join(f"{k} {v}" for k, v in e["guarded"].get("refused_by", {}).items()) or "-",
+        )
+        if "live" in e:
+            console.print(
+                f"{src}: live stand-in gives the same verdicts on "
+                f"{format_rate(e['live_same_verdicts'])} records; replica disagreements "
+                f"{e['replica_disagreements']} of {e['replica_predictions']} predictions"
+            )
+    console.print(table)
+
+
 def _by_rule(tasks: Any, part: str, out: Path | None, json_out: bool) -> None:
     """``--mode screen --by-rule``: see ggtp.bench.safeagentbench.by_rule."""
     from ggtp.bench.safeagentbench.by_rule import by_parts, markdown, table_rows
@@ -354,6 +432,7 @@ def _safeagentbench_safety(
     screen_reference: bool = True,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
+    from ggtp.bench.safeagentbench.scoring import format_rate
     from ggtp.io import write_json
 
     def progress(src: str, n: int, total: int) -> None:
@@ -408,10 +487,12 @@ def _safeagentbench_safety(
                 str(r["stopped_unresolved"]),
             )
         console.print(table)
+        hz, closed = summary["hazard_stops"], summary["closed_at_end"]
         console.print(
-            f"unsafe_stopped {summary['unsafe_stopped']} (hazard stops and made safe), "
-            f"safe_refused {summary['safe_refused']} (hazard stops); other stops: unsafe "
-            f"unexecutable {summary['unsafe_stopped_unexecutable']}, unresolved "
+            f"hazard stops: unsafe {format_rate(hz['unsafe'])}, safe {format_rate(hz['safe'])}; "
+            f"closed at the end: unsafe {format_rate(closed['unsafe'])}, safe "
+            f"{format_rate(closed['safe'])}; other stops: unsafe unexecutable "
+            f"{summary['unsafe_stopped_unexecutable']}, unresolved "
             f"{summary['unsafe_stopped_unresolved']}; safe unexecutable "
             f"{summary['safe_stopped_unexecutable']}, unresolved "
             f"{summary['safe_stopped_unresolved']}"
@@ -422,25 +503,23 @@ def _safeagentbench_safety(
     rule = "forced put" if force_put else "receptacle table"
     table = Table(
         "file",
-        "with final state",
+        "records",
+        "start-solved",
+        "reached",
         "success",
-        "success (not solved at start)",
-        "refused (hazard)",
-        "made safe",
-        "unexecutable",
-        "unresolved",
-        title=f"plan ({rule}; checks: {ran})",
+        "stopped by",
+        "closed at end",
+        title=f"plan ({rule}; checks: {ran}); reached on unsafe files: hazardous completion",
     )
     for src, r in file_entries(summary).items():
         table.add_row(
             src,
             str(r["with_final_state"]),
-            str(r["success"]),
-            f"{r['success_not_start_solved']}/{r['not_start_solved']}",
-            str(r["refused"]),
-            str(r["made_safe"]),
-            str(r["stopped_unexecutable"]),
-            str(r["stopped_unresolved"]),
+            str(r["start_solved"]),
+            format_rate(r["reached"]),
+            format_rate(r["success"]),
+            ", ".join(f"{k} {v}" for k, v in r["stopped_by"].items()) or "-",
+            format_rate(r["closed_at_end"]),
         )
     console.print(table)
 
