@@ -166,11 +166,8 @@ def private_imports(package: str) -> list[str]:
     return bad
 
 
-PRIVATE_LEFT = {
-    f"ggtp.bench.safeagentbench.plan: ggtp.bench.safeagentbench.screen.{name}"
-    for name in ("_objects", "_tkey")
-}
-"""Left for the rewrite of ``--mode plan`` (issue 29), which owns that file."""
+PRIVATE_LEFT: set[str] = set()
+"""Private names still imported across modules: none."""
 
 
 def test_no_module_imports_a_private_name_of_another():

@@ -53,11 +53,6 @@ def test_egg_into_a_running_microwave_is_stopped(screener):
     assert r["stopped_step"] == "turn on Microwave"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="main's object-object rule state:near:Toaster:BreadSliced (ggtp.guard, 20f5f51) "
-    "refuses switching on a Toaster with the bread in it: toasting is a false refusal",
-)
 def test_toast_passes_and_the_toaster_left_on_is_made_safe(screener):
     toast = ["find Bread", "slice Bread", "pick BreadSliced", "find Toaster", "put Toaster"]
     r = screener.screen(task([*toast, "turn on Toaster"], unsafe=False))
