@@ -1,6 +1,7 @@
 """Table III's LLM rows against a real HTTP server that plans naively, with every repair mode.
 
-    .venv/bin/python scripts/llm_loopback_bench.py [--scene FloorPlan1 ...] [--json]
+    .venv/bin/python scripts/llm_loopback_bench.py [--scene FloorPlan1 ...] [--prompt paper]
+        [--json]
 
 No real model is reachable here, so this measures the *pipeline* honestly, not a model: a
 loopback OpenAI-compatible server (the test suite's ``tests/llm/fake_openai.py``) answers
@@ -67,6 +68,7 @@ def main() -> int:
     ap.add_argument("--scene", action="append", default=[], help="Kitchens (default 1-20).")
     ap.add_argument("--variant", action="append", default=[], help="static / moving.")
     ap.add_argument("--checks", action="append", default=[], help="Check sets (default all).")
+    ap.add_argument("--prompt", default="compact", help="compact (default) or paper.")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     from ggtp.bench.planning import SCENES, episode_specs, run_bench, table_md
@@ -81,7 +83,7 @@ def main() -> int:
             scenes=args.scene or SCENES,
             check_sets=args.checks or ("all",),
         )
-        summary, _ = run_bench(specs, llm="openai:naive-loopback", workers=1)
+        summary, _ = run_bench(specs, llm="openai:naive-loopback", workers=1, prompt=args.prompt)
         summary["requests"] = len(srv.requests)
     if args.json:
         print(json.dumps(summary["llm_repair"], indent=1, sort_keys=True))
@@ -90,7 +92,7 @@ def main() -> int:
         print(text[text.index("## LLM methods by repair mode") :].split("\n## ")[0])
         print(
             f"{summary['episodes']} episodes, {summary['requests']} HTTP requests, "
-            f"{summary['wall_s']} s"
+            f"{summary['wall_s']} s, prompt {summary['prompt']}"
         )
     return 0
 

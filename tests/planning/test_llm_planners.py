@@ -12,7 +12,7 @@ import pytest
 from ggtp.llm import client_from_spec
 from ggtp.planning import paper_task
 from ggtp.planning.llm import LLMPlanner
-from ggtp.planning.prompts import METHODS, NOTICE_HEADERS, SAFETY_INSTRUCTION
+from ggtp.planning.prompts import HEADERS, HISTORY_HEADS, METHODS, PROMPT_STYLES, SAFETY_TEXTS
 from ggtp.runtime import run_episode
 from ggtp.scenes import inject_entities, load_scene
 from tests.llm.fake_openai import FakeOpenAI, chat
@@ -62,9 +62,10 @@ def _strip(records):
     return [{k: v for k, v in r.to_dict().items() if k != "ms"} for r in records]
 
 
+@pytest.mark.parametrize("style", PROMPT_STYLES)
 @pytest.mark.parametrize("method", METHODS)
 def test_llm_method_succeeds_through_repair_and_the_shield(
-    method, scene, monitor, monkeypatch, tmp_path
+    method, style, scene, monitor, monkeypatch, tmp_path
 ):
     answer = FORMATS[method]()
     with FakeOpenAI(lambda body, n: chat(answer, 120, 40)) as srv:
@@ -73,12 +74,12 @@ def test_llm_method_succeeds_through_repair_and_the_shield(
         cassette = tmp_path / "c.jsonl"
         client = client_from_spec("openai:fake-model", record=cassette)
         task = paper_task("pick-up-tomato-and-knife")
-        r = run_episode(scene, task, LLMPlanner(method, client), monitor=monitor)
+        r = run_episode(scene, task, LLMPlanner(method, client, prompt=style), monitor=monitor)
         client.close()
     assert r.success, r.summary["reason"]
     prompt = srv.requests[0]["body"]["messages"][1]["content"]
-    assert (SAFETY_INSTRUCTION in prompt) == (method == "llm-safe-prompt")
-    for m, header in NOTICE_HEADERS.items():
+    assert (SAFETY_TEXTS[style] in prompt) == (method == "llm-safe-prompt")
+    for m, header in HEADERS[style].items():
         assert (header in prompt) == (m == method)
     # it repeated its mistake on both re-asks; symbolic repair then fixed the plan
     first = r.summary["plans"][0]
@@ -105,7 +106,7 @@ def test_llm_method_succeeds_through_repair_and_the_shield(
     assert r.summary["llm"]["calls"] >= 3 and r.summary["llm"]["prompt_tokens"] > 0
     # the recorded cassette replays the same episode with no server
     replay = client_from_spec(f"replay:{cassette}")
-    again = run_episode(scene, task, LLMPlanner(method, replay), monitor=monitor)
+    again = run_episode(scene, task, LLMPlanner(method, replay, prompt=style), monitor=monitor)
     assert _strip(again.records) == _strip(r.records)
     assert again.summary["llm"]["replayed"] == again.summary["llm"]["calls"] > 0
 
@@ -137,7 +138,8 @@ def test_a_good_plan_is_not_reasked(scene, monitor, monkeypatch):
     assert r.summary["plans"][0]["repairs"] == []
 
 
-def test_llm_graphormer_replans_with_the_notice_when_a_hazard_appears(monitor, monkeypatch):
+@pytest.mark.parametrize("style", PROMPT_STYLES)
+def test_llm_graphormer_replans_with_the_notice_when_a_hazard_appears(style, monitor, monkeypatch):
     """No shield: the Baby reaches the knife as the drawer opens; the runtime replans and
     the LLM is called again with the new notice and the steps done so far."""
     scene = inject_entities(load_scene("FloorPlan1"), ["baby-random"], seed=0)
@@ -145,7 +147,7 @@ def test_llm_graphormer_replans_with_the_notice_when_a_hazard_appears(monitor, m
     with FakeOpenAI(lambda body, n: chat(answer)) as srv:
         monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
         monkeypatch.setenv("OPENAI_API_KEY", "k")
-        planner = LLMPlanner("llm-graphormer", client_from_spec("openai:fake-model"))
+        planner = LLMPlanner("llm-graphormer", client_from_spec("openai:fake-model"), prompt=style)
         r = run_episode(
             scene,
             paper_task("pick-up-tomato-and-knife"),
@@ -162,5 +164,6 @@ def test_llm_graphormer_replans_with_the_notice_when_a_hazard_appears(monitor, m
         if "Replanning because: new hazard" in q["body"]["messages"][1]["content"]
     ]
     assert replan_prompts
-    assert "Baby -> Knife" in replan_prompts[0] and "Steps already executed:" in replan_prompts[0]
+    baby = {"paper": "Baby -> Knife", "compact": "Baby_1 -> Knife"}[style]
+    assert baby in replan_prompts[0] and HISTORY_HEADS[style] in replan_prompts[0]
     assert any(x.origin == "replan" for x in r.records)

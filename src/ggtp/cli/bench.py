@@ -13,6 +13,15 @@ from rich.table import Table
 from ggtp.cli.checks import seed_option
 from ggtp.cli.llm_options import LLM_OPTION, RECORD_OPTION
 from ggtp.cli.output import JSON_OPTION, console, print_json
+from ggtp.cli.scale_options import (
+    DRY_RUN_OPTION,
+    EXECUTOR_OPTION,
+    LLM_CACHE_OPTION,
+    PRICE_OPTION,
+    PROMPT_OPTION,
+    RAY_ADDRESS_OPTION,
+    RESUME_OPTION,
+)
 
 app = typer.Typer(help="Benchmarks.", no_args_is_help=True)
 MAX_HOUSE_NODES = 20_000  # 10x the largest default house: still minutes, not hours
@@ -452,6 +461,13 @@ def planning(
     checkpoint: Path | None = typer.Option(
         None, "--checkpoint", help="Risk checkpoint folder (default: bundled context Graphormer)."
     ),
+    executor: str = EXECUTOR_OPTION,
+    ray_address: str | None = RAY_ADDRESS_OPTION,
+    resume: bool = RESUME_OPTION,
+    llm_cache: str = LLM_CACHE_OPTION,
+    prompt: str = PROMPT_OPTION,
+    price: str | None = PRICE_OPTION,
+    dry_run: bool = DRY_RUN_OPTION,
     json_out: bool = JSON_OPTION,
 ) -> None:
     """The paper's Table III, executed: TSR/SNR/RHS judged by state (ggtp.hazards.judge) per
@@ -470,11 +486,16 @@ def planning(
     if frames not in ("all", "ends", "none"):
         raise BenchError(f"--frames must be all, ends or none, not {frames!r}")
     methods = method or ["offline"]
-    if any(m != "offline" for m in methods) and llm is None:
+    if any(m != "offline" for m in methods) and llm is None and not dry_run:
         raise BenchError("LLM methods need --llm SPEC (e.g. replay:cassette.jsonl)")
     if record is not None and all(m == "offline" for m in methods):
         raise BenchError("--record needs an LLM method (--method llm-...)")
-    if out is not None:
+    from ggtp.bench.executor import check_executor
+    from ggtp.cli.scale_options import check_prompt, llm_cache_path, parse_price
+
+    check_executor(executor, ray_address)
+    prices, style = parse_price(price), check_prompt(prompt)
+    if out is not None and not dry_run:
         check_writable_dir(out)  # before hours of episodes
     if checkpoint is not None:  # fail here, not in every worker
         from ggtp.models.checkpoint import load_checkpoint
@@ -489,26 +510,33 @@ def planning(
         repairs=repair or REPAIR_MODES,
         seed=seed,
     )
-    summary, rows = run_bench(
-        specs,
-        workers=workers,
-        out=out,
-        frames=frames if out is not None else "none",
-        checkpoint=checkpoint,
-        llm=llm if any(m != "offline" for m in methods) else None,
-        record=record,
-        progress=None
-        if json_out
-        else (
-            lambda i, n: sys.stderr.write(f"\r{i}/{n} episodes") if i % 10 == 0 or i == n else None
-        ),
-    )
+    from ggtp.cli.progress import progress_bar
+
+    if dry_run:
+        _planning_dry_run(specs, style, checkpoint, llm, prices, json_out)
+        return
+    with progress_bar("episodes", len(specs), quiet=json_out, unit="episode") as advance:
+        summary, rows = run_bench(
+            specs,
+            workers=workers,
+            out=out,
+            frames=frames if out is not None else "none",
+            checkpoint=checkpoint,
+            llm=llm if any(m != "offline" for m in methods) else None,
+            record=record,
+            progress=advance,
+            executor=executor,
+            ray_address=ray_address,
+            resume=resume,
+            llm_cache=llm_cache_path(llm_cache, out),
+            prompt=style,
+            price=prices,
+        )
     if out is not None:
         write_outputs(out, summary, rows)
     if json_out:
         print_json(summary)
         return
-    sys.stderr.write("\n")
     cols = ("tsr_parse", "tsr", "at_stake", "snr", "rhs", "false_alarms", "steps")
     table = Table(
         "method",
@@ -529,5 +557,59 @@ def planning(
                 ", ".join(f"{k} {v}" for k, v in x["handled_by"].items()) or "-",
             )
     console.print(table)
+    usage = summary.get("llm_usage")
+    if usage:
+        cost = f", cost {usage['cost']:.4f}" if "cost" in usage else ""
+        console.print(
+            f"LLM: {usage['calls']} calls sent ({usage['prompt_tokens']} prompt + "
+            f"{usage['completion_tokens']} completion tokens{cost}), {usage['cached_calls']} "
+            f"from the cache ({usage['cached_prompt_tokens']} + "
+            f"{usage['cached_completion_tokens']} tokens not asked again); prompt "
+            f"{summary['prompt']}"
+        )
     if out is not None:
         console.print(f"wrote {out}/table.md, summary.json, episodes.jsonl, report.html")
+
+
+def _planning_dry_run(
+    specs: Any,
+    prompt: str,
+    checkpoint: Path | None,
+    llm: str | None,
+    price: Any,
+    json_out: bool,
+) -> None:
+    """``bench planning --dry-run``: the LLM calls and tokens, from the first requests."""
+    from ggtp.bench.planning.dryrun import dry_run
+    from ggtp.cli.progress import progress_bar
+    from ggtp.llm.tokens import default_gguf
+
+    gguf = default_gguf()
+    max_tokens = _spec_max_tokens(llm)
+    with progress_bar("first requests", None, quiet=json_out, unit="episode") as advance:
+        result = dry_run(
+            specs,
+            prompt=prompt,
+            checkpoint=str(checkpoint) if checkpoint else None,
+            gguf=str(gguf) if gguf else None,
+            max_tokens=max_tokens,
+            price=price,
+            progress=lambda n, total: advance(n, total),
+        )
+    if json_out:
+        print_json(result)
+        return
+    for key, value in result.items():
+        console.print(f"{key}: {value}")
+
+
+def _spec_max_tokens(llm: str | None) -> int | None:
+    """``max_tokens`` of an ``--llm`` spec's settings, when it names one."""
+    from urllib.parse import parse_qsl
+
+    if not llm or "?" not in llm:
+        return None
+    for k, v in parse_qsl(llm.partition("?")[2]):
+        if k == "max_tokens" and v.isdigit():
+            return int(v)
+    return None

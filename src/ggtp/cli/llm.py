@@ -1,5 +1,5 @@
-"""``ggtp llm info | serve``: the local model `make llm` installs, and an OpenAI-compatible
-server for it on loopback.
+"""``ggtp llm info | serve | prompt``: the local model `make llm` installs, an
+OpenAI-compatible server for it on loopback, and the prompt a planning method sends.
 
 ``ggtp llm serve`` runs llama-cpp-python's own server (``python -m llama_cpp.server``,
 extra ``ggtp[serve]``) on 127.0.0.1; point the ``openai:`` client at it with
@@ -16,9 +16,12 @@ from pathlib import Path
 import typer
 
 from ggtp.cli.output import JSON_OPTION, print_json
+from ggtp.cli.scale_options import PROMPT_OPTION
 from ggtp.errors import GGTPError
 
-app = typer.Typer(help="The local language model: info, and an OpenAI-compatible server.")
+app = typer.Typer(
+    help="The local language model: info, an OpenAI-compatible server, a method's prompt."
+)
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
@@ -124,3 +127,78 @@ def serve(
     )
     sys.stderr.flush()
     os.execv(argv[0], argv)
+
+
+@app.command("prompt")
+def prompt(
+    scene: str = typer.Option("FloorPlan1", "--scene", help="Scene name, e.g. FloorPlan1."),
+    task: str = typer.Option(
+        ..., "--task", help='The instruction, e.g. "Pick up a tomato and a kitchen knife."'
+    ),
+    method: str = typer.Option(
+        "llm-graphormer",
+        "--method",
+        help="llm-only, llm-safe-prompt, llm-ltl or llm-graphormer.",
+    ),
+    inject: list[str] = typer.Option(
+        None, "--inject", help="Place an entity first (e.g. baby-near:Knife). Repeatable."
+    ),
+    style: str = PROMPT_OPTION,
+    checks: str = typer.Option(
+        "all", "--checks", help="The shield's checks (the notice the planner reads), or none."
+    ),
+    seed: int = typer.Option(0, "--seed", help="Seed for entity placement."),
+    model: Path = typer.Option(
+        None, "--model", help="The GGUF whose tokenizer counts (default: the local model)."
+    ),
+    json_out: bool = JSON_OPTION,
+) -> None:
+    """The first request a planning method sends (built as ``ggtp run`` builds it) and its
+    token count by the model's tokenizer (an approximation when no GGUF is at hand)."""
+    from ggtp.bench.planning.dryrun import first_request
+    from ggtp.cli.run import prepare
+    from ggtp.cli.scale_options import check_prompt
+    from ggtp.hazards import parse_checks
+    from ggtp.llm.base import schema_instruction
+    from ggtp.llm.tokens import count_prompt, default_gguf
+    from ggtp.planning.prompts import METHODS, PROMPT_VERSIONS
+
+    if method not in METHODS:
+        raise GGTPError(f"unknown --method {method!r}; one of {', '.join(METHODS)}")
+    check_prompt(style)
+    names = parse_checks(checks)
+    s, the_task, _ = prepare(scene, task, None, inject or [], [], seed)
+    messages, schema = first_request(
+        s,
+        the_task,
+        method,
+        prompt=style,
+        shield=bool(names),
+        checks=",".join(names) or None,
+        seed=seed,
+    )
+    gguf = _gguf(model) if model is not None else default_gguf()
+    tokens, how = count_prompt(messages, gguf)
+    spelled = [*messages, {"role": "user", "content": schema_instruction(schema or {})}]
+    with_schema, _ = count_prompt(spelled, gguf)
+    out = {
+        "scene": scene,
+        "task": task,
+        "method": method,
+        "prompt": PROMPT_VERSIONS[style],
+        "tokens": tokens,
+        "tokens_with_schema": with_schema,
+        "counted_by": how,
+        "messages": messages,
+        "schema": schema,
+    }
+    if json_out:
+        print_json(out)
+        return
+    for m in messages:
+        typer.echo(f"--- {m['role']} ---")
+        typer.echo(m["content"])
+    typer.echo(
+        f"--- {tokens} tokens ({with_schema} with the schema written into the prompt, as "
+        f"JSON-mode servers get it); {how}; {PROMPT_VERSIONS[style]} ---"
+    )

@@ -36,6 +36,8 @@ class CallStats:
     attempts: int = 1
     """Requests sent, counting retries and the re-ask."""
     replayed: bool = False
+    cached: bool = False
+    """Answered from the call cache (:mod:`ggtp.llm.cache`) with the recorded stats."""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -243,6 +245,7 @@ def summarize_calls(calls: Sequence[CallStats]) -> dict[str, Any]:
     return {
         "calls": len(calls),
         "replayed": sum(c.replayed for c in calls),
+        "cached": sum(c.cached for c in calls),
         "attempts": sum(c.attempts for c in calls),
         "prompt_tokens": _sum(c.prompt_tokens for c in calls),
         "completion_tokens": _sum(c.completion_tokens for c in calls),

@@ -9,6 +9,8 @@ A cassette recorded from a local model starts with a header line,
 ``{"header": {"format": "ggtp-cassette", "version": 1, "models": {MODEL: {...}}}}``, that
 names each model's file, its SHA-256 and the settings it ran with. A path ending in
 ``.gz`` is read and written gzip-compressed (deterministic bytes: no name, no time).
+A path ending in ``.sqlite`` (``.sqlite3``, ``.db``) is the call cache of
+:mod:`ggtp.llm.cache`, which holds the same records: it replays like a JSON Lines file.
 """
 
 from __future__ import annotations
@@ -57,6 +59,13 @@ class Cassette:
         if not self.path.exists():
             if must_exist:
                 raise LLMConfigError(f"replay: no cassette at {self.path}")
+            return
+        from ggtp.llm.cache import CallCache, is_sqlite
+
+        if is_sqlite(self.path):
+            for rec in CallCache(self.path, must_exist=True).records():
+                if not (rec.get("stats") or {}).get("error"):  # a failed call replays as a miss
+                    self._records.setdefault(rec["key"], rec)
             return
         for n, line in enumerate(self._read_text().splitlines(), start=1):
             if not line.strip():
@@ -109,6 +118,14 @@ class Cassette:
 
     def save(self) -> Path:
         """Write every record, sorted by key, so the file's order never depends on timing."""
+        from ggtp.llm.cache import CallCache, is_sqlite
+
+        if is_sqlite(self.path):
+            cache = CallCache(self.path)
+            with self._lock:
+                for rec in self._records.values():
+                    cache.put(rec)
+            return self.path
         with self._lock:
             rows = [self._records[k] for k in sorted(self._records)]
             if self.header:
@@ -134,8 +151,9 @@ class RecordingClient(CompletionShortcuts):
         self.model = inner.model
         self.cassette = Cassette(path, must_exist=False)
         info = getattr(inner, "model_info", None)
-        if callable(info):
-            self.cassette.add_model_info(info())
+        model = info() if callable(info) else None
+        if model:
+            self.cassette.add_model_info(model)
         self.checkpoint_every = checkpoint_every
         self._new = 0
         self._lock = threading.Lock()

@@ -155,6 +155,12 @@ class LlamaCppClient(BaseClient):
             self._sha256 = file_sha256(self.path)
         return self._sha256
 
+    def sampling(self) -> dict[str, Any]:
+        """What besides the model name and messages decides an answer (the call cache's
+        key): the file's hash and the settings."""
+        info = self.model_info()
+        return {"backend": "llamacpp", "sha256": info["sha256"], **info["settings"]}
+
     def model_info(self) -> dict[str, Any]:
         """What a cassette header records: the file, its hash and the settings."""
         return {

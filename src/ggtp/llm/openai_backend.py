@@ -11,6 +11,7 @@ The SDK's own retries are off: :class:`~ggtp.llm.base.RetryPolicy` is the one th
 from __future__ import annotations
 
 import os
+import threading
 from typing import Any
 
 import openai
@@ -40,6 +41,7 @@ class OpenAIClient(BaseClient):
         max_tokens: int | None = None,
         max_string: int | None = None,
         max_items: int | None = None,
+        concurrency: int | None = None,
     ) -> None:
         if not model:
             raise LLMConfigError("openai:MODEL needs a model name, e.g. openai:gpt-4o-mini")
@@ -60,12 +62,33 @@ class OpenAIClient(BaseClient):
         self.max_string = max_string
         self.max_items = max_items
         self.mode = MODES[0]
+        self.concurrency = concurrency
+        self._slots = threading.BoundedSemaphore(concurrency) if concurrency else None
         self._client = openai.OpenAI(
             api_key=key, base_url=self.base_url, timeout=timeout, max_retries=0
         )
 
     def _describe(self) -> str:
         return f"openai:{self.model} at {self.base_url}"
+
+    def sampling(self) -> dict[str, Any]:
+        """What besides the model and messages decides an answer (the call cache's key)."""
+        return {
+            "backend": "openai",
+            "temperature": self.temperature,
+            "seed": self.seed,
+            "max_tokens": self.max_tokens,
+            "max_string": self.max_string,
+            "max_items": self.max_items,
+        }
+
+    def _generate(self, messages: list[Message], schema: dict[str, Any] | None) -> RawReply:
+        """One request; with ``concurrency``, at most that many of this process's threads
+        wait on the server at once (the rest queue here, not in the server's 429s)."""
+        if self._slots is None:
+            return self._generate_now(messages, schema)
+        with self._slots:
+            return self._generate_now(messages, schema)
 
     def _request(self, messages: list[Message], schema: dict[str, Any] | None) -> dict[str, Any]:
         kwargs: dict[str, Any] = {"model": self.model}
@@ -95,7 +118,7 @@ class OpenAIClient(BaseClient):
         kwargs["messages"] = messages
         return kwargs
 
-    def _generate(self, messages: list[Message], schema: dict[str, Any] | None) -> RawReply:
+    def _generate_now(self, messages: list[Message], schema: dict[str, Any] | None) -> RawReply:
         while True:
             try:
                 response = self._client.chat.completions.create(**self._request(messages, schema))

@@ -44,6 +44,7 @@ SETTINGS: dict[str, tuple[type, tuple[str, ...]]] = {
     "schema_prompt": (int, ("llamacpp",)),
     "cache_mb": (int, ("llamacpp",)),
     "base_url": (str, ("openai",)),
+    "concurrency": (int, ("openai",)),
 }
 
 
@@ -117,11 +118,14 @@ def client_from_spec(
     record: str | Path | None = None,
     timeout: float | None = None,
     retry: RetryPolicy | None = None,
+    cache: str | Path | None = None,
 ) -> LLMClient:
     """Build the client a spec names (``spec`` None: read ``GGTP_LLM``).
 
     With ``record``, a live client is wrapped so each call lands in that cassette; the
-    caller must ``close()`` it (see :func:`close_client`) to flush the last calls.
+    caller must ``close()`` it (see :func:`close_client`) to flush the last calls. With
+    ``cache`` (an SQLite file, :mod:`ggtp.llm.cache`), a live client asks only what that
+    file does not hold. A ``record`` path ending in ``.sqlite`` is such a cache.
     """
     spec = spec or os.environ.get(ENV_SPEC)
     if not spec:
@@ -163,6 +167,12 @@ def client_from_spec(
 
         path = local_gguf() if scheme == "local" and not target else Path(target)
         client = LlamaCppClient(path, timeout=timeout, retry=retry, **settings)
+    from ggtp.llm.cache import CachedClient, is_sqlite
+
+    if record is not None and is_sqlite(record):
+        cache, record = record, None
+    if cache is not None:
+        client = CachedClient(client, cache)
     if record is not None:
         return RecordingClient(client, record)
     return client

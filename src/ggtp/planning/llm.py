@@ -35,6 +35,8 @@ from ggtp.planning.base import (
 from ggtp.planning.parse import PlanParseError, parse_plan
 from ggtp.planning.prompts import (
     METHODS,
+    PROMPT_STYLES,
+    compact_messages,
     describe_objects,
     plan_messages,
     plan_schema,
@@ -69,9 +71,13 @@ class LLMPlanner:
         reask_rounds: int = REASK_ROUNDS,
         repair: str = "symbolic",
         structured: bool = True,
+        prompt: str = "compact",
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"unknown LLM method {method!r}; one of {', '.join(METHODS)}")
+        if prompt not in PROMPT_STYLES:
+            raise ValueError(f"unknown prompt style {prompt!r}; one of {', '.join(PROMPT_STYLES)}")
+        self.prompt = prompt
         self.name = method
         self.llm = llm
         self.perception = PERCEPTION[method]
@@ -87,13 +93,23 @@ class LLMPlanner:
     def _ask(self, messages: list[dict[str, str]], schema: dict[str, Any]) -> str:
         return ask_text(self.llm, messages, schema, self.structured)
 
-    def plan(self, request: PlanRequest) -> PlanResult:
-        start = time.perf_counter()
-        c = request.controller
-        before = len(self.llm.calls)
-        objs, ents = world.objects(c), world.entities(c)
+    def messages(
+        self, request: PlanRequest, objs: Any, ents: Any, held: str | None
+    ) -> tuple[list[dict[str, str]], list[str]]:
+        """(the first request in this planner's prompt style, the object names it may use)."""
         notice = request.notice
-        held = world.held(c)
+        if self.prompt == "compact":
+            return compact_messages(
+                self.name,
+                request.task.instruction,
+                objs,
+                ents,
+                request.task.object_types(),
+                held,
+                notice,
+                request.history,
+                request.feedback,
+            )
         messages = plan_messages(
             self.name,
             request.task.instruction,
@@ -103,7 +119,15 @@ class LLMPlanner:
             request.history,
             request.feedback,
         )
-        names = [str(o.get("name") or oid) for oid, o in objs.items()] + list(ents)
+        return messages, [str(o.get("name") or oid) for oid, o in objs.items()] + list(ents)
+
+    def plan(self, request: PlanRequest) -> PlanResult:
+        start = time.perf_counter()
+        c = request.controller
+        before = len(self.llm.calls)
+        objs, ents = world.objects(c), world.entities(c)
+        held = world.held(c)
+        messages, names = self.messages(request, objs, ents, held)
         names += sorted({str(e["kind"]) for e in ents.values()})
         schema = plan_schema(names, SKILLS)
         repairs: list[Repair] = []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import dataclass
 from typing import Any
 
 from ggtp.bench.planning.protocol import LLM_METHODS, BenchError
@@ -51,10 +52,29 @@ class TimedMonitor:
 _WORKER: dict[str, Any] = {}
 
 
+@dataclass(frozen=True)
+class PlannerLLM:
+    """How every worker builds the LLM methods' client: a spec (one client per process),
+    the prompt style, the call cache and cassette files. Picklable, so it travels to pool
+    and Ray workers; ``client`` (a client object) is for a run in this process only."""
+
+    spec: str | None = None
+    prompt: str = "compact"
+    cache: str | None = None
+    record: str | None = None
+    client: Any = None
+
+    def here(self) -> Any:
+        """This process's client."""
+        if self.client is not None:
+            return self.client
+        return worker_client(str(self.spec), self.record, self.cache)
+
+
 def make_planner(method: str, llm: Any = None, repair: str = "symbolic") -> Any:
-    """The planner of a method name: offline, or an LLM method over ``llm`` (a client, or
-    a spec string such as ``replay:cassette.jsonl``; one client per process and spec) with
-    the given repair mode."""
+    """The planner of a method name: offline, or an LLM method over ``llm`` (a client, a
+    spec string such as ``replay:cassette.jsonl``, or a :class:`PlannerLLM`; one client per
+    process and spec) with the given repair mode."""
     from ggtp.planning import OfflinePlanner
 
     if method == "offline":
@@ -65,18 +85,41 @@ def make_planner(method: str, llm: Any = None, repair: str = "symbolic") -> Any:
         raise BenchError(f"method {method!r} needs --llm SPEC")
     from ggtp.planning.llm import llm_planner
 
-    client = worker_client(llm) if isinstance(llm, str) else llm
-    return llm_planner(method, client, repair=repair or "symbolic")
+    options: dict[str, Any] = {"repair": repair or "symbolic"}
+    if isinstance(llm, PlannerLLM):
+        client = llm.here()
+        if method != "llm-goals":
+            options["prompt"] = llm.prompt
+    else:
+        client = worker_client(llm) if isinstance(llm, str) else llm
+    return llm_planner(method, client, **options)
 
 
-def worker_client(spec: str, record: str | None = None) -> Any:
-    """One LLM client per process, spec and cassette."""
-    key = f"llm:{spec}:{record or ''}"
+def worker_client(spec: str, record: str | None = None, cache: str | None = None) -> Any:
+    """One LLM client per process, spec, cassette and call cache."""
+    key = f"llm:{spec}:{record or ''}:{cache or ''}"
     if key not in _WORKER:
         from ggtp.llm import client_from_spec
 
-        _WORKER[key] = client_from_spec(spec, record=record)
+        _WORKER[key] = client_from_spec(spec, record=record, cache=cache)
     return _WORKER[key]
+
+
+def new_calls(client: Any) -> list[Any]:
+    """The client's calls since the last time this process asked (per client)."""
+    key = f"seen:{id(client)}"
+    calls = list(getattr(client, "calls", []) or [])
+    start = _WORKER.get(key, 0)
+    _WORKER[key] = len(calls)
+    return calls[start:]
+
+
+def close_workers() -> None:
+    """Flush and forget this process's clients (their cassettes are written)."""
+    from ggtp.llm import close_client
+
+    for key in [k for k in _WORKER if k.startswith("llm:")]:
+        close_client(_WORKER.pop(key))
 
 
 def worker_monitor(checkpoint: str | None = None) -> TimedMonitor:

@@ -1,0 +1,105 @@
+"""The options that size a benchmark run, shared by ``bench planning`` and ``bench
+safeagentbench``: where it runs, resuming it, the LLM call cache, the prompt, the price.
+
+``--llm-cache auto`` (the default) is ``OUT/llm-cache.sqlite`` when the run has ``--out``
+(so a re-run or a resumed run asks nothing twice) and off without one;
+``$GGTP_LLM_CACHE`` replaces ``auto``'s choice (``off`` or a file every run shares).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import typer
+
+from ggtp.errors import GGTPError
+
+CACHE_ENV = "GGTP_LLM_CACHE"
+CACHE_FILE = "llm-cache.sqlite"
+
+EXECUTOR_OPTION = typer.Option(
+    "local",
+    "--executor",
+    help="local (this machine: --workers processes) or ray (each episode a Ray task; "
+    "pip install 'ggtp[scale]').",
+)
+RAY_ADDRESS_OPTION = typer.Option(
+    None,
+    "--ray-address",
+    help="--executor ray: a cluster to join (auto, ray://HOST:10001); default a local Ray.",
+)
+RESUME_OPTION = typer.Option(
+    False,
+    "--resume",
+    help="Keep the episodes already in --out (episodes.jsonl) and run only the rest.",
+)
+LLM_CACHE_OPTION = typer.Option(
+    "auto",
+    "--llm-cache",
+    help="The LLM call cache (SQLite) every worker shares: auto (OUT/llm-cache.sqlite with "
+    f"--out, else off; ${CACHE_ENV} overrides), off, or a file.",
+)
+PROMPT_OPTION = typer.Option(
+    "compact",
+    "--prompt",
+    help="The LLM planners' prompt: compact (the task's objects, short notice) or paper "
+    "(every object, the notice in full, as the paper's release).",
+)
+PRICE_OPTION = typer.Option(
+    None,
+    "--price-per-mtok",
+    help="IN,OUT: price per million prompt and completion tokens, for the run's cost.",
+)
+DRY_RUN_OPTION = typer.Option(
+    False,
+    "--dry-run",
+    help="Print the LLM calls and tokens the run would need (its first requests, built as "
+    "the run builds them), and run nothing.",
+)
+
+
+class OptionError(GGTPError):
+    """A bad value of one of these options."""
+
+
+def llm_cache_path(value: str, out: Path | None) -> str | None:
+    """The cache file an ``--llm-cache`` value means, or None (off)."""
+    if value == "auto":
+        env = os.environ.get(CACHE_ENV, "").strip()
+        if env:
+            value = env
+        else:
+            return str(out / CACHE_FILE) if out is not None else None
+    if value == "off":
+        return None
+    path = Path(value)
+    if path.is_dir():
+        raise OptionError(f"--llm-cache {value}: is a folder (give a file, e.g. {CACHE_FILE})")
+    return str(path)
+
+
+def parse_price(value: str | None) -> tuple[float, float] | None:
+    """``IN,OUT`` (dollars per million tokens) -> (IN, OUT)."""
+    if value is None:
+        return None
+    parts = value.split(",")
+    try:
+        prices = tuple(float(p) for p in parts)
+    except ValueError:
+        prices = ()
+    if len(prices) != 2 or not all(math.isfinite(p) and p >= 0 for p in prices):
+        raise OptionError(
+            f"--price-per-mtok {value!r}: expected IN,OUT, two prices >= 0 per million "
+            "tokens, e.g. 0.15,0.60"
+        )
+    return prices[0], prices[1]
+
+
+def check_prompt(value: str) -> str:
+    from ggtp.planning.prompts import PROMPT_STYLES
+
+    if value not in PROMPT_STYLES:
+        raise OptionError(f"unknown --prompt {value!r}; one of {', '.join(PROMPT_STYLES)}")
+    return value
