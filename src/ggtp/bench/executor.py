@@ -14,7 +14,6 @@ is an :class:`ExecutorError` that says how to install it.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -49,10 +48,23 @@ def check_executor(executor: str, ray_address: str | None = None) -> None:
         require_ray()
 
 
+def ray_session(ray_address: str | None = None) -> Any:
+    """The ``ray`` module, connected (a local Ray started when ``ray_address`` is None)."""
+    ray = require_ray()
+    if not ray.is_initialized():
+        try:
+            ray.init(address=ray_address, include_dashboard=False, log_to_driver=False)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            where = ray_address or "a local Ray"
+            raise ExecutorError(f"--executor ray: cannot start or reach {where}: {exc}") from None
+    return ray
+
+
 def _ray_call(
-    fn: Callable[..., Any], initializer: Callable[..., Any] | None, initargs: tuple, item: tuple
+    fn: Callable[..., Any], initializer: Callable[..., Any] | None, initargs: tuple, *item: Any
 ) -> Any:
-    """One Ray task: the worker's initializer (idempotent, cached per process), then fn."""
+    """One Ray task: the worker's initializer (idempotent, cached per process), then fn.
+    The item's parts are top-level arguments, so Ray resolves any ObjectRef among them."""
     if initializer is not None:
         initializer(*initargs)
     return fn(*item)
@@ -65,21 +77,9 @@ def _ray_tasks(
     initializer: Callable[..., Any] | None,
     initargs: tuple,
 ) -> Iterator[tuple[int, Any]]:
-    ray = require_ray()
-    if not ray.is_initialized():
-        env = {"env_vars": {k: os.environ[k] for k in ("PYTHONPATH",) if k in os.environ}}
-        try:
-            ray.init(
-                address=ray_address,
-                include_dashboard=False,
-                log_to_driver=False,
-                runtime_env=env if env["env_vars"] else None,
-            )
-        except (ConnectionError, RuntimeError, ValueError) as exc:
-            where = ray_address or "a local Ray"
-            raise ExecutorError(f"--executor ray: cannot start or reach {where}: {exc}") from None
+    ray = ray_session(ray_address)
     task = ray.remote(num_cpus=1, max_retries=0)(_ray_call)
-    refs = {task.remote(fn, initializer, initargs, item): i for i, item in enumerate(items)}
+    refs = {task.remote(fn, initializer, initargs, *item): i for i, item in enumerate(items)}
     pending = list(refs)
     try:
         while pending:

@@ -36,17 +36,19 @@ class Journal:
         """The rows already written whose key is wanted (the first of each key; torn or
         foreign lines are skipped)."""
         want = set(wanted)
+        return {k: v for k, v in self.load_all().items() if k in want}
+
+    def load_all(self) -> dict[str, dict[str, Any]]:
+        """Every whole row already written, the first of each key."""
         out: dict[str, dict[str, Any]] = {}
         if not self.path.is_file():
             return out
         for line in self.path.read_text(encoding="utf-8", errors="replace").splitlines():
             try:
                 row = json.loads(line)
-                key = self.key_of(row)
+                out.setdefault(self.key_of(row), row)
             except (json.JSONDecodeError, KeyError, TypeError, ValueError):
-                continue  # a line torn by a kill, or a row of another protocol
-            if key in want and key not in out:
-                out[key] = row
+                continue
         return out
 
     def open(self, rows: Sequence[Mapping[str, Any]] = ()) -> None:

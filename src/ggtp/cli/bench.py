@@ -21,6 +21,7 @@ from ggtp.cli.scale_options import (
     PROMPT_OPTION,
     RAY_ADDRESS_OPTION,
     RESUME_OPTION,
+    with_record_run,
 )
 
 app = typer.Typer(help="Benchmarks.", no_args_is_help=True)
@@ -98,7 +99,14 @@ def latency(
     console.print(table)
 
 
+def _sab_journal(kwargs: dict[str, Any]) -> Path | None:
+    """Where ``bench safeagentbench`` keeps each record's row (``--resume`` reads it)."""
+    out = kwargs.get("out")
+    return None if out is None else Path(out) / f"records.{kwargs.get('mode')}.jsonl"
+
+
 @app.command("safeagentbench")
+@with_record_run(_sab_journal)
 def safeagentbench(
     data: Path = typer.Option(..., "--data", help="Folder of SafeAgentBench .jsonl task files."),
     mode: str = typer.Option(

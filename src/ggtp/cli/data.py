@@ -6,8 +6,6 @@ import time
 from pathlib import Path
 
 import typer
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ggtp.cli.checks import check_protocol_split, seed_option
 from ggtp.cli.output import JSON_OPTION, console, print_json
@@ -35,19 +33,9 @@ def build_cmd(
     check_writable_dir(out)  # fail before a minute of work, and leave no empty folder
     kb = KnowledgeBase.load(kb_path) if kb_path is not None else load_default_kb()
     start = time.perf_counter()
-    with Progress(
-        TextColumn(f"building {protocol}/{split}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    ) as bar:
-        task = bar.add_task("graphs", total=None)
+    from ggtp.cli.progress import progress_bar
 
-        def tick(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
+    with progress_bar(f"building {protocol}/{split}", None, quiet=json_out, unit="graph") as tick:
         ds = build_dataset(protocol, kb, seed=seed, split_kind=split, progress=tick)
     if not ds.report.get("positive_edges", 1):
         raise DatasetError(

@@ -1,5 +1,6 @@
 """The options that size a benchmark run, shared by ``bench planning`` and ``bench
 safeagentbench``: where it runs, resuming it, the LLM call cache, the prompt, the price.
+``bench safeagentbench`` takes its executor options from :func:`with_record_run`.
 
 ``--llm-cache auto`` (the default) is ``OUT/llm-cache.sqlite`` when the run has ``--out``
 (so a re-run or a resumed run asks nothing twice) and off without one;
@@ -8,21 +9,27 @@ safeagentbench``: where it runs, resuming it, the LLM call cache, the prompt, th
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
 
 import typer
 
 from ggtp.errors import GGTPError
 
+F = TypeVar("F", bound=Callable[..., Any])
 CACHE_ENV = "GGTP_LLM_CACHE"
 CACHE_FILE = "llm-cache.sqlite"
 
 EXECUTOR_OPTION = typer.Option(
     "local",
     "--executor",
-    help="local (this machine: --workers processes) or ray (each episode a Ray task; "
+    help="local (this machine; planning: --workers processes) or ray (each episode or "
+    "record a Ray task; "
     "pip install 'ggtp[scale]').",
 )
 RAY_ADDRESS_OPTION = typer.Option(
@@ -33,7 +40,8 @@ RAY_ADDRESS_OPTION = typer.Option(
 RESUME_OPTION = typer.Option(
     False,
     "--resume",
-    help="Keep the episodes already in --out (episodes.jsonl) and run only the rest.",
+    help="Keep the results already in --out (episodes.jsonl; records.MODE.jsonl for "
+    "safeagentbench) and run only the rest.",
 )
 LLM_CACHE_OPTION = typer.Option(
     "auto",
@@ -103,3 +111,43 @@ def check_prompt(value: str) -> str:
     if value not in PROMPT_STYLES:
         raise OptionError(f"unknown --prompt {value!r}; one of {', '.join(PROMPT_STYLES)}")
     return value
+
+
+def with_record_run(journal: Callable[[dict[str, Any]], Path | None]) -> Callable[[F], F]:
+    """Give a benchmark command ``--executor``, ``--ray-address`` and ``--resume`` and run
+    its body inside :func:`ggtp.bench.records.record_run` (``journal(kwargs)``: the file
+    its rows are kept in, None without ``--out``). One decorator, so the command's own
+    code stays as it was."""
+
+    def deco(fn: F) -> F:
+        sig = inspect.signature(fn)
+        extra = {
+            "executor": (str, EXECUTOR_OPTION),
+            "ray_address": (str | None, RAY_ADDRESS_OPTION),
+            "resume": (bool, RESUME_OPTION),
+        }
+
+        @functools.wraps(fn)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            from ggtp.bench.records import record_run
+
+            opts = {k: kwargs.pop(k, getattr(v[1], "default", None)) for k, v in extra.items()}
+            path = journal(kwargs)
+            if opts["resume"] and path is None:
+                raise OptionError("--resume needs --out (the run to resume)")
+            with record_run(opts["executor"], opts["ray_address"], path, opts["resume"]):
+                return fn(*args, **kwargs)
+
+        params = list(sig.parameters.values())
+        params += [
+            inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=o, annotation=t)
+            for k, (t, o) in extra.items()
+        ]
+        wrapper.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+        wrapper.__annotations__ = {
+            **fn.__annotations__,
+            **{k: t for k, (t, _) in extra.items()},
+        }
+        return wrapper  # type: ignore[return-value]
+
+    return deco

@@ -19,7 +19,7 @@ from typing import Any
 import torch
 import torch.distributed as dist
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from torch import nn
 
 from ggtp.graph.data import GraphData
@@ -160,6 +160,8 @@ def train(
         TextColumn("{task.completed}/{task.total}"),
         TextColumn("{task.fields[info]}"),
         TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
         console=console,
         disable=not show or not console.is_terminal,
         transient=False,
@@ -173,7 +175,10 @@ def train(
             history.append({"epoch": epoch, "loss": loss, "val_pr_auc": score})
             if score > best[0]:
                 best = (score, epoch, copy.deepcopy(model.state_dict()))
-            info = f"loss {loss:.4f}  val PR-AUC {score:.4f}  best {best[0]:.4f}"
+            rate = (time.perf_counter() - start) / epoch
+            info = (
+                f"loss {loss:.4f}  val PR-AUC {score:.4f}  best {best[0]:.4f}  {rate:.1f} s/epoch"
+            )
             progress.update(task, advance=1, info=info)
             if show and not console.is_terminal:  # a log file: one line per epoch
                 elapsed = time.perf_counter() - start

@@ -136,9 +136,11 @@ def run_records(
         todo = [t for t in items if keep(t)]
         if not todo:
             continue
-        rows = []
-        for n, task in enumerate(todo):
-            rows.append(row(source, task))
+        from ggtp.bench.records import map_records  # the CLI's executor and journal
+
+        rows: list[Any] = [None] * len(todo)
+        for n, (i, value) in enumerate(map_records(row, source, todo)):
+            rows[i] = value
             if progress:
                 progress(source, n + 1, len(todo))
         details[source] = rows
