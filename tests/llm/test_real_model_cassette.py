@@ -34,6 +34,8 @@ RUN = [
     "0",
     "--max-replans",
     "1",
+    "--prompt",
+    "paper",  # the cassette was recorded with the paper's prompt (plan-v1)
     "--json",
 ]
 LIVE = "local?threads=2&timeout=900&max_items=6&max_tokens=320"

@@ -16,6 +16,7 @@ import typer
 from ggtp.cli.checks import seed_option
 from ggtp.cli.llm_options import LLM_OPTION, RECORD_OPTION, TIMEOUT_OPTION
 from ggtp.cli.output import JSON_OPTION, console, print_error, print_json
+from ggtp.cli.scale_options import PROMPT_OPTION
 from ggtp.errors import GGTPError
 from ggtp.io import check_writable_dir
 
@@ -33,8 +34,10 @@ def make_planner(
     timeout: float | None,
     reask: int = 2,
     repair: str = "symbolic",
+    prompt: str = "compact",
 ) -> Any:
-    """The planner a ``--planner`` name means (building the LLM client for LLM methods)."""
+    """The planner a ``--planner`` name means (building the LLM client for LLM methods;
+    ``prompt``: the paper's four methods' prompt style)."""
     if name not in PLANNERS:
         raise RunInputError(f"unknown --planner {name!r}; one of {', '.join(PLANNERS)}")
     from ggtp.planning.base import REPAIR_MODES
@@ -51,7 +54,8 @@ def make_planner(
     from ggtp.planning import llm_planner
 
     client = client_from_spec(llm, record=record, timeout=timeout)
-    return llm_planner(name, client, reask_rounds=reask, repair=repair)
+    style = {} if name == "llm-goals" else {"prompt": prompt}
+    return llm_planner(name, client, reask_rounds=reask, repair=repair, **style)
 
 
 def _short(oid: Any) -> str:
@@ -346,6 +350,7 @@ def run(
         False, "--no-repair", help="LLM methods: the same as --repair reask."
     ),
     max_replans: int = typer.Option(3, "--max-replans", min=0, max=100, help="Replans allowed."),
+    prompt: str = PROMPT_OPTION,
     partial: bool = typer.Option(
         False,
         "--partial",
@@ -389,7 +394,9 @@ def run(
 
     names = parse_checks(checks)  # an unknown name fails here (exit 2), before any work
     use_shield = bool(names) and not no_shield
-    the_planner = make_planner(planner, llm, record, timeout, reask, mode)
+    from ggtp.cli.scale_options import check_prompt
+
+    the_planner = make_planner(planner, llm, record, timeout, reask, mode, check_prompt(prompt))
     if partial:
         if planner != "offline":
             raise RunInputError("--partial needs the offline planner (--planner offline)")
