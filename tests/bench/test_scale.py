@@ -198,3 +198,51 @@ def test_over_the_llm_rows_protocol_each_distinct_prompt_reaches_the_endpoint_on
     assert plan["first_requests"] == 6 and plan["first_requests_distinct"] == len(found) == 1
     assert keys == [next(iter(found))] * 6
     assert plan["requests_at_most"] >= sum(r["llm_calls"] for r in cold_rows)
+
+
+def _cli(args, capsys):
+    from ggtp.cli.app import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    captured = capsys.readouterr()
+    return exc.value.code or 0, captured.out, captured.err
+
+
+def test_dry_run_needs_no_llm_and_prints_nothing_else_under_json(capsys):
+    args = ["bench", "planning", "--method", "llm-only", "--method", "llm-ltl"]
+    args += ["--scene", "FloorPlan5", "--task", "go-to-fridge", "--variant", "static"]
+    args += ["--checks", "all", "--repair", "none", "--repair", "reask", "--dry-run", "--json"]
+    code, out, err = _cli([*args, "--price-per-mtok", "0.5,1.5"], capsys)
+    plan = json.loads(out)
+    assert code == 0 and err == ""  # no progress bar under --json
+    assert plan["llm_episodes"] == 4 and plan["first_requests_distinct"] == 2
+    assert plan["requests_at_most"] == 2 * (4 * 1 * 3) + 2 * (4 * 3 * 3)
+    assert plan["first_requests_cost"] == pytest.approx(
+        plan["first_prompt_tokens_distinct"] * 0.5e-6
+    )
+    code, _, err = _cli([*args, "--price-per-mtok", "cheap"], capsys)
+    assert code == 2 and "--price-per-mtok 'cheap'" in err
+    code, _, err = _cli([*args, "--prompt", "haiku"], capsys)
+    assert code == 2 and "unknown --prompt 'haiku'" in err
+
+
+def test_the_llm_cache_option(tmp_path, monkeypatch):
+    from ggtp.cli.scale_options import CACHE_ENV, OptionError, llm_cache_path
+
+    monkeypatch.delenv(CACHE_ENV, raising=False)
+    assert llm_cache_path("auto", tmp_path) == str(tmp_path / "llm-cache.sqlite")
+    assert llm_cache_path("auto", None) is None and llm_cache_path("off", tmp_path) is None
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "shared.sqlite"))
+    assert llm_cache_path("auto", None) == str(tmp_path / "shared.sqlite")
+    with pytest.raises(OptionError, match="is a folder"):
+        llm_cache_path(str(tmp_path), None)
+
+
+def test_resume_needs_out_and_jsonl_cassettes_one_process():
+    from ggtp.bench.planning import BenchError
+
+    with pytest.raises(BenchError, match="--resume needs --out"):
+        run_bench([], resume=True)
+    with pytest.raises(BenchError, match="FILE.sqlite"):
+        run_bench([], executor="ray", llm="replay:x.jsonl", record="c.jsonl")

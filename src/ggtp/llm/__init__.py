@@ -1,7 +1,7 @@
 """LLM clients: one protocol over OpenAI-compatible servers, local GGUF models and replays.
 
 from ggtp.llm import client_from_spec
-llm = client_from_spec("openai:gpt-4o-mini", record="calls.jsonl")
+llm = client_from_spec("openai:gpt-4o-mini", record="calls.jsonl", cache="calls.sqlite")
 answer = llm.complete_json(messages, schema)   # validated dict
 llm.calls[-1].latency_s, llm.calls[-1].prompt_tokens
 """
@@ -16,6 +16,7 @@ from ggtp.llm.base import (
     RetryPolicy,
     summarize_calls,
 )
+from ggtp.llm.cache import CachedClient, CallCache, Usage
 from ggtp.llm.cassette import Cassette, RecordingClient, ReplayClient, request_key
 from ggtp.llm.errors import (
     LLMConfigError,
@@ -30,6 +31,8 @@ __all__ = [
     "ENV_SPEC",
     "SPEC_HELP",
     "BaseClient",
+    "CachedClient",
+    "CallCache",
     "CallStats",
     "Cassette",
     "Completion",
@@ -44,6 +47,7 @@ __all__ = [
     "ReplayClient",
     "ReplayMissError",
     "RetryPolicy",
+    "Usage",
     "client_from_spec",
     "close_client",
     "request_key",
