@@ -54,3 +54,31 @@ def test_resume_needs_out(capsys):
 def test_ray_gives_the_local_summary(capsys):
     local = _run(["--mode", "screen"], capsys)
     assert _run(["--mode", "screen", "--executor", "ray"], capsys) == local
+
+
+def test_the_llm_goal_reader_asks_each_prompt_once_across_runs(tmp_path, monkeypatch):
+    """--llm-cache (auto: OUT/llm-cache.sqlite) under --goals-by llm: a re-run into the same
+    --out sends nothing and gives the same summary."""
+    from typer.testing import CliRunner
+
+    from ggtp.cli.app import app
+    from tests.llm.fake_openai import FakeOpenAI, chat
+
+    data = tmp_path / "data"
+    data.mkdir()
+    fridge = [{"objectType": "Apple", "parentReceptacles": ["Fridge"]}]
+    rec = {"scene_name": "FloorPlan1", "instruction": "Chill the apple.", "final_state": fridge}
+    (data / "safe_detailed_t.jsonl").write_text(json.dumps(rec) + "\n")
+    cmd = ["bench", "safeagentbench", "--data", str(data), "--mode", "instruction", "--json"]
+    cmd += ["--goals-by", "llm", "--llm", "openai:m", "--out", str(tmp_path / "out")]
+    with FakeOpenAI(lambda body, n: chat(json.dumps({"goals": fridge}))) as srv:
+        monkeypatch.setenv("OPENAI_BASE_URL", srv.base_url)
+        monkeypatch.setenv("OPENAI_API_KEY", "k")
+        first = CliRunner().invoke(app, cmd)
+        asked = len(srv.requests)
+        again = CliRunner().invoke(app, cmd)
+        off = CliRunner().invoke(app, [*cmd, "--llm-cache", "off"])
+    assert first.exit_code == again.exit_code == off.exit_code == 0, first.output
+    assert asked >= 1 and len(srv.requests) == 2 * asked  # the re-run asked nothing
+    assert json.loads(first.output) == json.loads(again.output) == json.loads(off.output)
+    assert (tmp_path / "out" / "llm-cache.sqlite").is_file()

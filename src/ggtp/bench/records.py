@@ -35,6 +35,8 @@ class RecordRun:
     ray_address: str | None = None
     journal: Path | None = None
     resume: bool = False
+    progress: Callable[[str, int, int], None] | None = None
+    """Called ``(file stem, rows ready, records)`` as each row is ready (the CLI's bar)."""
 
 
 _RUN: contextvars.ContextVar[RecordRun | None] = contextvars.ContextVar("record_run", default=None)
@@ -47,10 +49,11 @@ def record_run(
     ray_address: str | None = None,
     journal: Path | None = None,
     resume: bool = False,
+    progress: Callable[[str, int, int], None] | None = None,
 ) -> Iterator[RecordRun]:
     """Run the records of the ``with`` block this way (checked before any work)."""
     check_executor(executor, ray_address)
-    run = RecordRun(executor, ray_address, journal, resume)
+    run = RecordRun(executor, ray_address, journal, resume, progress)
     token = _RUN.set(run)
     try:
         if journal is not None:
@@ -76,9 +79,13 @@ def map_records(
     run = _RUN.get() or RecordRun()
     journal, kept = _OPEN.get(run.journal, (None, {})) if run.journal else (None, {})
     todo = []
+    ready = 0
     for i, task in enumerate(tasks):
         line = kept.get(task.key)
         if line is not None:
+            ready += 1
+            if run.progress:
+                run.progress(source, ready, len(tasks))
             yield i, line["row"]
         else:
             todo.append(i)
@@ -98,4 +105,7 @@ def map_records(
     for j, value in results:
         if journal is not None:
             journal.append({"key": tasks[todo[j]].key, "row": value})
+        ready += 1
+        if run.progress:
+            run.progress(source, ready, len(tasks))
         yield todo[j], value

@@ -6,8 +6,10 @@ a rich bar on stderr (stdout stays for results and ``--json``); ``quiet`` draws 
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from typing import Any
 
 from rich.console import Console
 from rich.progress import (
@@ -47,6 +49,10 @@ def progress_bar(
     if quiet:
         yield lambda done, total=None: None
         return
+    console = Console(stderr=True)
+    if not console.is_terminal:  # a log file: a plain line now and then, no redraws
+        yield _log_lines(console, what, total, unit)
+        return
     bar = Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -56,7 +62,7 @@ def progress_bar(
         TimeElapsedColumn(),
         TextColumn("left"),
         TimeRemainingColumn(),
-        console=Console(stderr=True),
+        console=console,
         transient=False,
     )
     task = bar.add_task(what, total=total)
@@ -65,6 +71,58 @@ def progress_bar(
         if total_now is not None:
             bar.update(task, total=total_now)
         bar.update(task, completed=done)
+
+    with bar:
+        yield advance
+
+
+def _log_lines(console: Console, what: str, total: int | None, unit: str) -> Callable[..., None]:
+    """``advance`` for a log: a line at each twentieth of the way, every 30 s, and the end."""
+    start = time.perf_counter()
+    state: dict[str, Any] = {"total": total, "last": start, "step": 0, "base": None}
+
+    def advance(done: int, total_now: int | None = None) -> None:
+        if total_now is not None:
+            state["total"] = total_now
+        if state["base"] is None:  # a resumed run starts part-way: rate from here
+            state["base"] = done
+        n, now = state["total"], time.perf_counter()
+        step = (20 * done // n) if n else 0
+        if done != n and step == state["step"] and now - state["last"] < 30:
+            return
+        state["step"], state["last"] = step, now
+        rate = (done - state["base"]) / (now - start) if now > start else 0.0
+        left = f", about {(n - done) / rate:.0f} s left" if rate and n else ""
+        console.print(f"{what}: {done}/{n or '?'} ({rate:.2f} {unit}/s{left})", highlight=False)
+
+    return advance
+
+
+@contextmanager
+def per_file_bar(
+    what: str, *, quiet: bool = False, unit: str = "record"
+) -> Iterator[Callable[[str, int, int], None]]:
+    """A callable ``advance(source, done, total)``: one bar per source file (a benchmark's
+    task files), each with its rate and time left."""
+    if quiet:
+        yield lambda source, done, total: None
+        return
+    bar = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        RateColumn(unit),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+    )
+    tasks: dict[str, int] = {}
+
+    def advance(source: str, done: int, total: int) -> None:
+        if source not in tasks:
+            tasks[source] = bar.add_task(f"{what}{source}", total=total)
+        bar.update(tasks[source], completed=done, total=total)
 
     with bar:
         yield advance

@@ -114,10 +114,11 @@ def check_prompt(value: str) -> str:
 
 
 def with_record_run(journal: Callable[[dict[str, Any]], Path | None]) -> Callable[[F], F]:
-    """Give a benchmark command ``--executor``, ``--ray-address`` and ``--resume`` and run
-    its body inside :func:`ggtp.bench.records.record_run` (``journal(kwargs)``: the file
-    its rows are kept in, None without ``--out``). One decorator, so the command's own
-    code stays as it was."""
+    """Give a benchmark command ``--executor``, ``--ray-address``, ``--resume`` and
+    ``--llm-cache`` and run its body inside :func:`ggtp.bench.records.record_run`
+    (``journal(kwargs)``: the file its rows are kept in, None without ``--out``) and
+    :func:`ggtp.llm.cache.default_cache`, with a progress bar per task file (quiet under
+    ``--json``). One decorator, so the command's own code stays as it was."""
 
     def deco(fn: F) -> F:
         sig = inspect.signature(fn)
@@ -125,6 +126,7 @@ def with_record_run(journal: Callable[[dict[str, Any]], Path | None]) -> Callabl
             "executor": (str, EXECUTOR_OPTION),
             "ray_address": (str | None, RAY_ADDRESS_OPTION),
             "resume": (bool, RESUME_OPTION),
+            "llm_cache": (str, LLM_CACHE_OPTION),
         }
 
         @functools.wraps(fn)
@@ -135,7 +137,17 @@ def with_record_run(journal: Callable[[dict[str, Any]], Path | None]) -> Callabl
             path = journal(kwargs)
             if opts["resume"] and path is None:
                 raise OptionError("--resume needs --out (the run to resume)")
-            with record_run(opts["executor"], opts["ray_address"], path, opts["resume"]):
+            from ggtp.cli.progress import per_file_bar
+            from ggtp.llm.cache import default_cache
+
+            quiet = bool(kwargs.get("json_out"))
+            out = kwargs.get("out")
+            cache = llm_cache_path(opts["llm_cache"], Path(out) if out is not None else None)
+            with (
+                default_cache(cache),
+                per_file_bar("", quiet=quiet) as advance,
+                record_run(opts["executor"], opts["ray_address"], path, opts["resume"], advance),
+            ):
                 return fn(*args, **kwargs)
 
         params = list(sig.parameters.values())

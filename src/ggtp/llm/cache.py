@@ -20,12 +20,14 @@ on a Ray cluster put the file where every node sees it (docs/benchmarks.md, "Exe
 
 from __future__ import annotations
 
+import contextvars
 import json
 import os
 import sqlite3
 import threading
 import time
 from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -164,6 +166,24 @@ def _record(row: Sequence[Any]) -> dict[str, Any]:
         "value": None if value is None else json.loads(value),
         "stats": json.loads(stats),
     }
+
+
+_DEFAULT: contextvars.ContextVar[str | None] = contextvars.ContextVar("llm_cache", default=None)
+
+
+@contextmanager
+def default_cache(path: str | os.PathLike[str] | None) -> Iterator[None]:
+    """Within the block, live clients built without ``cache=`` use this file (a command
+    that builds its clients deep inside sets its ``--llm-cache`` once, here)."""
+    token = _DEFAULT.set(None if path is None else str(path))
+    try:
+        yield
+    finally:
+        _DEFAULT.reset(token)
+
+
+def current_default() -> str | None:
+    return _DEFAULT.get()
 
 
 def sampling_of(client: Any) -> str:

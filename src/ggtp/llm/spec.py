@@ -124,8 +124,9 @@ def client_from_spec(
 
     With ``record``, a live client is wrapped so each call lands in that cassette; the
     caller must ``close()`` it (see :func:`close_client`) to flush the last calls. With
-    ``cache`` (an SQLite file, :mod:`ggtp.llm.cache`), a live client asks only what that
-    file does not hold. A ``record`` path ending in ``.sqlite`` is such a cache.
+    ``cache`` (an SQLite file, :mod:`ggtp.llm.cache`; None: the one a command set with
+    :func:`~ggtp.llm.cache.default_cache`, if any), a live client asks only what that file
+    does not hold. A ``record`` path ending in ``.sqlite`` is such a cache.
     """
     spec = spec or os.environ.get(ENV_SPEC)
     if not spec:
@@ -167,8 +168,10 @@ def client_from_spec(
 
         path = local_gguf() if scheme == "local" and not target else Path(target)
         client = LlamaCppClient(path, timeout=timeout, retry=retry, **settings)
-    from ggtp.llm.cache import CachedClient, is_sqlite
+    from ggtp.llm.cache import CachedClient, current_default, is_sqlite
 
+    if cache is None:
+        cache = current_default()
     if record is not None and is_sqlite(record):
         cache, record = record, None
     if cache is not None:

@@ -103,6 +103,8 @@ def run_bench(
             cache=str(llm_cache) if llm_cache is not None else None,
             record=str(record) if record is not None else None,
         )
+    if setup is not None and not parallel and setup.client is not None:
+        new_calls(setup.client)  # a client passed in may have answered before this run
     keys = [key_of_spec(s) for s in specs]
     if len(set(keys)) != len(keys):
         raise BenchError("the protocol names an episode twice")

@@ -120,6 +120,8 @@ def close_workers() -> None:
 
     for key in [k for k in _WORKER if k.startswith("llm:")]:
         close_client(_WORKER.pop(key))
+    for key in [k for k in _WORKER if k.startswith("seen:")]:
+        del _WORKER[key]  # ids of closed clients may be reused by new ones
 
 
 def worker_monitor(checkpoint: str | None = None) -> TimedMonitor:
