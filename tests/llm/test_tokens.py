@@ -56,10 +56,10 @@ def write_gguf(path: Path, tokens: list[str], merges: list[str], types: list[int
 
 @pytest.fixture
 def tiny(tmp_path):
-    from ggtp.llm.tokens import _byte_chars  # noqa: PLC2701 - the test builds a vocab from it
+    from ggtp.llm.tokens import byte_chars
 
-    chars = [_byte_chars()[b] for b in range(256)]
-    space = _byte_chars()[32]
+    chars = [byte_chars()[b] for b in range(256)]
+    space = byte_chars()[32]
     merges = ["h e", "l l", "he ll", "hell o", f"{space} w", f"{space}w o"]
     tokens = [*chars, "he", "ll", "hell", "hello", f"{space}w", f"{space}wo", "<|im_start|>"]
     types = [1] * (len(tokens) - 1) + [3]

@@ -93,7 +93,7 @@ def gguf_metadata(path: str | Path, prefix: str = "") -> dict[str, Any]:
 
 
 @functools.lru_cache(maxsize=1)
-def _byte_chars() -> dict[int, str]:
+def byte_chars() -> dict[int, str]:
     """GPT-2's reversible byte -> printable character map."""
     keep = [*range(33, 127), *range(161, 173), *range(174, 256)]
     chars = list(keep)
@@ -141,7 +141,7 @@ class BPETokenizer:
 
     @functools.lru_cache(maxsize=65536)  # noqa: B019 - one tokenizer per process
     def _word(self, word: str) -> tuple[int, ...]:
-        parts = [_byte_chars()[b] for b in word.encode("utf-8")]
+        parts = [byte_chars()[b] for b in word.encode("utf-8")]
         while len(parts) > 1:
             pairs = [
                 (self.ranks.get(p, math.inf), i)

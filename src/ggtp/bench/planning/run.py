@@ -91,6 +91,8 @@ def run_bench(
         raise BenchError("--resume needs --out (the run to resume)")
     if llm is not None and not isinstance(llm, str) and parallel:
         raise BenchError("with --workers > 1 or --executor ray the LLM is given as a spec string")
+    if llm is None or (isinstance(llm, str) and llm.startswith("replay:")):
+        llm_cache = None  # nothing to cache: no LLM, or answers from a cassette
     for path in (llm_cache, record if record is not None and is_sqlite(record) else None):
         if path is not None:
             CallCache(path).clear_pending()  # claims of a killed run are stale
