@@ -1,8 +1,9 @@
 """The paper's four LLM planning methods over ``ggtp.llm``, with validation and repair.
 
-``LLMPlanner("llm-graphormer", client, repair=...)``: ask (structured output where the
-backend takes it; a tolerant parse of whatever comes back), dry-run the plan on a
-snapshot, then, by ``repair`` mode:
+``LLMPlanner("llm-graphormer", client, repair=..., prompt=...)``: ask (in the ``prompt``
+style of :mod:`ggtp.planning.prompts`, ``compact`` by default or ``paper``; structured
+output where the backend takes it; a tolerant parse of whatever comes back), dry-run the
+plan on a snapshot, then, by ``repair`` mode:
 
 * ``none``: nothing more; the first answer's steps are the plan, executed as written
   (a dry-run failure is in ``error``, and ``ok`` is False);

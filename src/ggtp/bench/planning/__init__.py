@@ -11,7 +11,10 @@ episode runs in the simulator (:func:`ggtp.runtime.run_episode`) and is judged o
 * :mod:`~ggtp.bench.planning.episode`: one episode -> one row;
 * :mod:`~ggtp.bench.planning.replay`: the log replayed and judged (RHS, hazard arose);
 * :mod:`~ggtp.bench.planning.metrics`: rows -> Table III's numbers and their parts;
-* :mod:`~ggtp.bench.planning.run`, :mod:`~ggtp.bench.planning.outputs`: the run, the files.
+* :mod:`~ggtp.bench.planning.run`, :mod:`~ggtp.bench.planning.outputs`: the run (on an
+  executor, :mod:`ggtp.bench.executor`; rows streamed and resumable,
+  :mod:`ggtp.bench.journal`), the files;
+* :mod:`~ggtp.bench.planning.dryrun`: the LLM calls and tokens a run would need.
 """
 
 from ggtp.bench.planning.episode import high_edges, run_one
