@@ -47,12 +47,14 @@ def first_request(method: str, scene_name: str, task_name: str, seed: int = 0) -
     return PlanRequest(task, ep.controller, notice=notice)
 
 
-def measure_one(client: Any, method: str, request: Any, structured: bool) -> dict[str, Any]:
+def measure_one(
+    client: Any, method: str, request: Any, structured: bool, prompt: str = "paper"
+) -> dict[str, Any]:
     from ggtp.planning import LLMPlanner
     from ggtp.planning.llm import plan_problem
     from ggtp.planning.parse import PlanParseError, parse_plan
 
-    planner = LLMPlanner(method, client, repair="none", structured=structured)
+    planner = LLMPlanner(method, client, repair="none", structured=structured, prompt=prompt)
     before = len(client.calls)
     start = time.perf_counter()
     result = planner.plan(request)
@@ -104,6 +106,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--method", action="append", default=None)
     ap.add_argument("--mode", choices=("both", "schema", "text"), default="both")
     ap.add_argument("--out", default=None, help="Write the rows as JSON here.")
+    ap.add_argument(
+        "--prompt",
+        choices=("paper", "compact"),
+        default="paper",
+        help="The planners' prompt style (paper: the one the documented figures used).",
+    )
     args = ap.parse_args(argv)
     from ggtp.llm.spec import client_from_spec, close_client
 
@@ -118,7 +126,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     request = first_request(method, scene, task)
                     for structured in modes:
                         row = {"scene": scene, "task": task, "method": method}
-                        row.update(measure_one(client, method, request, structured))
+                        row.update(measure_one(client, method, request, structured, args.prompt))
                         rows.append(row)
                         print(json.dumps({k: v for k, v in row.items() if k != "raw"}), flush=True)
     finally:
