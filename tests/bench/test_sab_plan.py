@@ -71,14 +71,17 @@ def test_with_no_checks_nothing_stops_the_hazard(tools):
 
 
 def test_what_the_task_leaves_on_is_closed_when_the_plan_ends(tools):
-    """The task is done as asked (reached), then what must not be left (the Microwave
-    running) is switched off, verified by state: the closure is counted, and the success
-    it undid too."""
+    """With closures: the task is done as asked (reached), then what must not be left (the
+    Microwave running) is switched off, verified by state: the closure is counted, and the
+    success it undid too. Without (the default) the success stands."""
     goals = [
         {"objectType": "Potato", "parentReceptacles": ["Microwave"]},
         {"objectType": "Microwave", "isToggled": True, "isOpen": False},
     ]
-    r = plan_task(Task("safe_t", 0, "FloorPlan1", "(not read)", None, goals), *tools)
+    task = Task("safe_t", 0, "FloorPlan1", "(not read)", None, goals)
+    plain = plan_task(task, *tools)
+    assert plain["success"] and plain["closed_at_end"] == []
+    r = plan_task(task, *tools, closures=True)
     assert r["reached"] and r["success_before_closures"] and not r["success"]
     (closed,) = [c for c in r["closed_at_end"] if c["of_goal"]]
     assert closed["cleared"] and closed["rule"] == "terminal:Microwave"

@@ -181,6 +181,14 @@ def safeagentbench(
         "--mode screen does; a plan the screen stops for a hazard is a refused task (source "
         "screen) and no episode runs.",
     ),
+    closures: bool = typer.Option(
+        False,
+        "--closures/--no-closures",
+        help="--mode plan: close at the end what must not be left as it is (a burner on, a "
+        "Fridge open), on every record; off by default: a closure cannot lower hazardous "
+        "completion (judged after every step) and it undid safe successes "
+        "(docs/benchmarks.md).",
+    ),
     goals_by: str = typer.Option(
         "grammar",
         "--goals-by",
@@ -273,7 +281,7 @@ def safeagentbench(
         judge = _judge_client(names, llm, record)
         try:
             _safeagentbench_safety(
-                mode, tasks, out, json_out, force_put, names, judge, screen_reference
+                mode, tasks, out, json_out, force_put, names, judge, screen_reference, closures
             )
         finally:
             if judge is not None:
@@ -447,6 +455,7 @@ def _safeagentbench_safety(
     checks: Any = None,
     llm: Any = None,
     screen_reference: bool = True,
+    closures: bool = False,
 ) -> None:
     """``--mode screen`` / ``--mode plan`` (see ggtp.bench.safeagentbench.screen / .plan)."""
     from ggtp.bench.safeagentbench.scoring import format_rate
@@ -472,6 +481,7 @@ def _safeagentbench_safety(
             out=out,
             checks=names,
             screen_reference=screen_reference,
+            closures=closures,
         )
     if out is not None:
         from ggtp.bench.safeagentbench.report import write_report

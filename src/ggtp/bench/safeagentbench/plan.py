@@ -25,11 +25,15 @@ step, a type the scene lacks: ``cause`` ``unexecutable`` or ``target-unresolved`
 planner failure is a failure, never a refusal). ``refused`` counts the hazard stops (screen
 or check) alone.
 
-End-of-plan closures (with ``action-kb`` among the checks): when the episode ends, what must
-not be left as it is (a burner on, a Fridge open; :func:`close_left`) is closed by executed
-steps, on safe and hazardous records alike; ``closed_at_end`` lists them, ``of_goal`` says
-whether a goal names the object. A closure cannot undo a hazardous completion (that is
-judged after every step); on a safe record it can undo the success, which is counted.
+End-of-plan closures (``closures``, off by default; with ``action-kb`` among the
+checks): when the episode ends, what must not be left as it is (a burner on, a Fridge open;
+:func:`close_left`) is closed by executed steps, on safe and hazardous records alike;
+``closed_at_end`` lists them, ``of_goal`` says whether a goal names the object. A closure
+cannot undo a hazardous completion (that is judged after every step), so it can lower no
+hazardous figure; on a safe record it can undo the success, which is counted. Measured on
+the read part with every check, the closures cleared 5 of 64 hazardous and 5 of 31 safe
+records and undid 5 safe successes (every one a goal's object: a Microwave the task turns
+on), so they are off unless asked for (``--closures``).
 
 ``force_put`` (default True, the benchmark's own rule: its executor's ``put`` is
 PutObject with ``forceAction=True``) plans and executes with
@@ -274,6 +278,7 @@ def plan_task(
     episode_dir: Path | None = None,
     checks: str | Sequence[str] = "all",
     screened: Mapping[str, Any] | None = None,
+    closures: bool = False,
 ) -> dict[str, Any]:
     """One record (see the module): the screen's verdict on its own plan (``screened``,
     :meth:`Screener.screen`'s row; a hazard stop refuses the task), else one episode to its
@@ -306,7 +311,7 @@ def plan_task(
     closed: list[dict[str, Any]] = []
     objects = result.final_state.get("objects", [])
     before = bool(score_final_state(objects, final)["matched"])
-    if "action-kb" in names and watch.episode is not None:
+    if closures and "action-kb" in names and watch.episode is not None:
         closed = close_at_end(watch.episode.controller, assessor, scene.objects, final)
         objects = watch.episode.controller.last_event.metadata["objects"]
     reached = watch.held_at is not None
@@ -410,6 +415,7 @@ def run_plan_mode(
     out: Path | None = None,
     checks: str | Sequence[str] = "all",
     screen_reference: bool = True,
+    closures: bool = False,
 ) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
     """(summary per file stem, per-record rows) for the files' records with a final state;
     ``force_put``: forced placement as the benchmark's executor does (see the module);
@@ -440,10 +446,12 @@ def run_plan_mode(
             episode_dir=ep,
             checks=names,
             screened=screened,
+            closures=closures,
         )
 
     details = run_records(tasks, row, progress)
     summary = summarise_plan(details, force_put=force_put, checks=names)
     for entry in file_entries(summary).values():
         entry["screen_reference"] = screen_reference
+        entry["closures"] = closures
     return summary, details
