@@ -395,6 +395,7 @@ class ActionHazardAssessor:
         """State hazards holding in ``objs``; the ``at_end`` rows only when ``at_end``."""
         state = State(objs)
         out = []
+        by_type: dict[str, list[str]] | None = None
         for oid, o in objs.items():
             t = o["objectType"]
             entries = [e for e in self.kb.for_state(t) if at_end or not e.at_end]
@@ -402,16 +403,20 @@ class ActionHazardAssessor:
                 continue
             ps = parents(objs, oid)
             direct = state.direct_parents(oid)
-            near: dict[str, list[str]] = {}
             for e in entries:
                 if e.relation == "alone":
                     if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
                     continue
                 if e.relation in BESIDE:
-                    if e.relation not in near:
-                        near[e.relation] = beside(objs, oid, e.relation)
-                    pool = near[e.relation]
+                    own = (e.when or {}).get(t)
+                    if own and not state.holds(oid, own):
+                        continue  # an unlit candle: nothing to look for beside it
+                    if by_type is None:
+                        by_type = {}
+                        for k, x in objs.items():
+                            by_type.setdefault(x["objectType"], []).append(k)
+                    pool = beside(objs, oid, e.relation, by_type.get(e.type2 or "", ()))
                 else:
                     pool = direct if e.relation == "on" else ps
                 for p in pool:

@@ -11,7 +11,7 @@ judge built from them is independent of whatever produced the state.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from functools import cached_property
 from typing import Any
 
@@ -165,17 +165,21 @@ def related_by_geometry(objects: Objects, a: str, b: str, relation: str) -> bool
     return box_gap(oa, ob) <= BESIDE[relation]
 
 
-def beside(objects: Objects, oid: str, relation: str = "near") -> list[str]:
+def beside(
+    objects: Objects, oid: str, relation: str = "near", among: Iterable[str] | None = None
+) -> list[str]:
     """The objects in ``relation`` (:data:`BESIDE`) to ``oid``, neither shut inside a closed
     container nor held (the hand carries it away), nor inside or on ``oid`` or under it
     (the bread in the toaster is what the toaster is for; the ``inside`` / ``on`` rows judge
-    those)."""
+    those). ``among`` limits the candidates (the objects of the type a rule pairs with: a
+    house of 2,000 objects is not scanned once per heat source)."""
     o = objects[oid]
     if not _boxed(o) or o.get("isPickedUp") or enclosing(objects, oid):
         return []
     under = set(ancestors(objects, oid))
     out = []
-    for k, p in objects.items():
+    for k in objects if among is None else among:
+        p = objects[k]
         if k == oid or k in under or not _boxed(p) or p.get("isPickedUp"):
             continue
         if oid in (p.get("parentReceptacles") or ()):
