@@ -25,14 +25,14 @@ from __future__ import annotations
 import copy
 import numbers
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
 from ggtp.errors import GGTPError
 from ggtp.scenes import inject_entities, load_scene
-from ggtp.scenes.model import Entity
+from ggtp.scenes.model import Entity, ReachableGrid, Scene
 
 DEFAULT_SCENES = ("FloorPlan1", "FloorPlan201", "FloorPlan301", "FloorPlan401")
 DEFAULT_HOUSES = (500, 2000, 8000)
@@ -88,6 +88,49 @@ def _shift_pos(obj: dict[str, Any], dx: float, dz: float) -> None:
         obj["objectOrientedBoundingBox"] = None
 
 
+def _rooms(n_nodes: int, seed: int) -> Iterator[tuple[int, Scene, float, float]]:
+    """(room index, FloorPlan with entities, x offset, z offset) until about ``n_nodes``
+    nodes (objects, plus one entity in each of the first three rooms) are laid out."""
+    if isinstance(n_nodes, bool) or not isinstance(n_nodes, numbers.Integral) or n_nodes < 1:
+        raise BenchInputError(f"a house needs at least 1 node, got {n_nodes!r}")
+    nodes, k = 0, 0
+    while nodes < n_nodes:
+        scene = inject_entities(
+            load_scene(ROOM_CYCLE[k % len(ROOM_CYCLE)]), ENTITY_SPECS, seed=seed + k
+        )
+        yield k, scene, ROOM_SPACING_M * (k % 6), ROOM_SPACING_M * (k // 6)
+        nodes += len(scene.objects) + len(scene.entities[k : k + 1])
+        k += 1
+
+
+def _room_objects(scene: Scene, k: int, dx: float, dz: float) -> list[dict[str, Any]]:
+    out = []
+    for o in scene.objects:
+        o = copy.deepcopy(dict(o))
+        _shift_ids(o, f"@room{k}")
+        _shift_pos(o, dx, dz)
+        out.append(o)
+    return out
+
+
+def _room_entities(scene: Scene, k: int, dx: float, dz: float, cell0: int = 0) -> list[Entity]:
+    """Room k keeps its k-th entity (k < 3), moved with the room; ``cell0`` is where the
+    room's cells start in the house's grid."""
+    out = []
+    for e in scene.entities[k : k + 1]:
+        p = e.position
+        out.append(
+            Entity(
+                f"{e.entityId}@room{k}",
+                e.kind,
+                {"x": p["x"] + dx, "y": p["y"], "z": p["z"] + dz},
+                e.cell + cell0,
+                e.height,
+            )
+        )
+    return out
+
+
 def synthetic_house(n_nodes: int, seed: int = 0) -> tuple[list[dict[str, Any]], list[Entity]]:
     """AI2-THOR object dicts and entities of a house of about ``n_nodes`` nodes.
 
@@ -95,34 +138,41 @@ def synthetic_house(n_nodes: int, seed: int = 0) -> tuple[list[dict[str, Any]], 
     15 m apart, ids suffixed per room; a Baby, an Adult and a Pet stand in the first three
     rooms (one household, not one family per room).
     """
-    if isinstance(n_nodes, bool) or not isinstance(n_nodes, numbers.Integral) or n_nodes < 1:
-        raise BenchInputError(f"a house needs at least 1 node, got {n_nodes!r}")
     objects: list[dict[str, Any]] = []
     entities: list[Entity] = []
-    k = 0
-    while len(objects) + len(entities) < n_nodes:
-        scene = inject_entities(
-            load_scene(ROOM_CYCLE[k % len(ROOM_CYCLE)]), ENTITY_SPECS, seed=seed + k
-        )
-        dx, dz = ROOM_SPACING_M * (k % 6), ROOM_SPACING_M * (k // 6)
-        for o in scene.objects:
-            o = copy.deepcopy(dict(o))
-            _shift_ids(o, f"@room{k}")
-            _shift_pos(o, dx, dz)
-            objects.append(o)
-        for e in scene.entities[k : k + 1]:  # room k keeps its k-th entity (k < 3)
-            p = e.position
-            entities.append(
-                Entity(
-                    f"{e.entityId}@room{k}",
-                    e.kind,
-                    {"x": p["x"] + dx, "y": p["y"], "z": p["z"] + dz},
-                    e.cell,
-                    e.height,
-                )
-            )
-        k += 1
+    for k, scene, dx, dz in _rooms(n_nodes, seed):
+        objects += _room_objects(scene, k, dx, dz)
+        entities += _room_entities(scene, k, dx, dz)
     return objects, entities
+
+
+def house_scene(n_nodes: int, seed: int = 0) -> Scene:
+    """:func:`synthetic_house` as a :class:`~ggtp.scenes.Scene` the offline Controller can
+    run: the rooms' reachable grids side by side (one walkable area per room, none between
+    them), the robot where room 0 puts it, openable poses moved with their rooms."""
+    objects: list[dict[str, Any]] = []
+    entities: list[Entity] = []
+    cells: list[np.ndarray] = []
+    poses: dict[str, dict[str, float]] = {}
+    first: Scene | None = None
+    for k, scene, dx, dz in _rooms(n_nodes, seed):
+        first = first or scene
+        objects += _room_objects(scene, k, dx, dz)
+        entities += _room_entities(scene, k, dx, dz, sum(len(c) for c in cells))
+        cells.append(scene.grid.cells + np.array([dx, dz]))
+        for oid, pose in scene.openable_poses.items():
+            poses[f"{oid}@room{k}"] = {**pose, "x": pose["x"] + dx, "z": pose["z"] + dz}
+    assert first is not None  # _rooms yields at least one room
+    return Scene(
+        name=f"house_{n_nodes}",
+        room_type="House",
+        objects=objects,  # type: ignore[arg-type]
+        grid=ReachableGrid(np.concatenate(cells), first.grid.grid_size),
+        robot=copy.deepcopy(first.robot),
+        openable_poses=poses,
+        entities=entities,
+        floor_y=first.floor_y,
+    )
 
 
 def bench_latency(

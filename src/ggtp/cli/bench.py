@@ -1,5 +1,6 @@
-"""``ggtp bench latency``: how fast safety perception answers; ``ggtp bench safeagentbench``:
-SafeAgentBench's tasks on the offline simulator."""
+"""``ggtp bench latency``: how fast safety perception answers; ``ggtp bench guard``: what
+checking a step before it runs adds to it; ``ggtp bench safeagentbench``: SafeAgentBench's
+tasks on the offline simulator."""
 
 from __future__ import annotations
 
@@ -87,6 +88,83 @@ def latency(
             "-" if "peak_mb" not in r else f"{r['peak_mb']['median']:.0f}",
         )
     console.print(table)
+
+
+@app.command("guard")
+def guard(
+    checkpoint: Path | None = typer.Option(
+        None, "--checkpoint", help="Checkpoint folder (default: bundled context)."
+    ),
+    scene: list[str] = typer.Option(
+        [], "--scene", help="FloorPlans, or house_N (default: FloorPlan1)."
+    ),
+    house: list[int] = typer.Option(
+        [],
+        "--house",
+        min=1,
+        max=MAX_HOUSE_NODES,
+        help="House sizes in nodes (default: 500 2000; none when --scene is given).",
+    ),
+    steps: int = typer.Option(40, "--steps", min=1, max=MAX_REPEATS, help="Steps per run."),
+    repeats: int = typer.Option(3, "--repeats", min=1, max=MAX_REPEATS),
+    monitor: str = typer.Option(
+        "incremental",
+        "--monitor",
+        help="incremental (IncrementalMonitor: the graph updated from the objects a step "
+        "changed) or full (RiskMonitor: rebuilt for every view).",
+    ),
+    threads: int = typer.Option(1, "--threads", min=1, max=1024, help="torch CPU threads."),
+    seed: int = seed_option("Seed for entity placement and the steps."),
+    json_out: bool = JSON_OPTION,
+) -> None:
+    """Median and p95 overhead of a guarded step (predict on a snapshot, perceive, check,
+    restore) beside the unguarded step, with the overhead's parts, per scene."""
+    import torch
+
+    from ggtp.bench.guard import DEFAULT_HOUSES, DEFAULT_SCENES, MONITORS, bench_guard
+
+    if monitor not in MONITORS:
+        raise typer.BadParameter(f"choose one of {', '.join(MONITORS)}", param_hint="--monitor")
+    torch.set_num_threads(threads)
+    results = bench_guard(
+        str(checkpoint) if checkpoint else None,
+        scene or (() if house else DEFAULT_SCENES),
+        house or (() if scene else DEFAULT_HOUSES),
+        steps,
+        repeats,
+        seed,
+        monitor=MONITORS[monitor](str(checkpoint) if checkpoint else None),
+        progress=None if json_out else (lambda n: sys.stderr.write(f"timing {n}...\n")),
+    )
+    if json_out:
+        print_json(results)
+        return
+    table = Table(
+        "scene",
+        "nodes",
+        "steps",
+        "overhead ms",
+        "guarded ms",
+        "unguarded ms",
+        title=f"guarded step latency ({monitor} monitor, {threads} thread), medians (p95)",
+    )
+    parts = Table("scene", *next(iter(results.values()))["parts"], title="overhead parts, ms")
+
+    def cell(v: dict) -> str:
+        return f"{v['median']:.2f} ({v['p95']:.2f})"
+
+    for name, r in results.items():
+        table.add_row(
+            name,
+            str(r["nodes"]),
+            str(r["steps"]),
+            cell(r["overhead_ms"]),
+            cell(r["guarded_ms"]),
+            cell(r["unguarded_ms"]),
+        )
+        parts.add_row(name, *(cell(v) for v in r["parts"].values()))
+    console.print(table)
+    console.print(parts)
 
 
 @app.command("safeagentbench")

@@ -16,16 +16,26 @@ from ggtp.errors import GGTPError
 from ggtp.graph.data import GraphData
 from ggtp.graph.features import (
     EDGE_FEATURE_NAMES,
+    MATERIAL_COLS,
     NODE_FEATURE_NAMES,
     candidate_pairs,
     edge_features,
+    materials,
     node_features,
 )
 from ggtp.graph.kbindex import kb_index
 from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput, Labels
 from ggtp.graph.paths import typed_links
-from ggtp.graph.relations import derive_states, link_shortest_paths, relations
-from ggtp.graph.view import SceneView, build_view
+from ggtp.graph.relations import (
+    Relations,
+    States,
+    derive_states,
+    link_shortest_paths,
+    patch_relations,
+    patch_states,
+    relations,
+)
+from ggtp.graph.view import SceneView, build_view, patch_view
 from ggtp.hazards.predicates import THRESHOLD
 from ggtp.knowledge.base import KnowledgeBase
 from ggtp.scenes.model import Entity, Scene
@@ -193,15 +203,70 @@ def update_graph(
     ):
         g, inp = build_graph_and_input(source, kb, entities=entities)
         return g, inp, np.arange(view.n)
-    n = view.n
     rel = relations(view)
     states = derive_states(view, rel)
     x = node_features(view, states)
+    return _update_edges(prev, prev_input, view, rel, states, x, kb)
+
+
+def patch_graph(
+    prev: GraphData,
+    prev_input: LabelInput,
+    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
+    kb: KnowledgeBase,
+    rows: np.ndarray,
+    *,
+    entities: Sequence[Entity | Mapping[str, Any]] | None = None,
+) -> tuple[GraphData, LabelInput, np.ndarray]:
+    """:func:`update_graph` when the caller knows which objects changed: ``rows``, the
+    indices of the objects whose dicts differ from the ones ``prev`` was built from (the
+    entities are always read again). Only those objects are read from their dicts
+    (:func:`~ggtp.graph.view.patch_view`); relations, containment states and materials are
+    found again only where a changed object reaches (:func:`~ggtp.graph.relations.
+    patch_relations`, :func:`~ggtp.graph.relations.patch_states`); the candidate pairs and
+    edge features as in :func:`update_graph`. Equal to :func:`build_graph_and_input` when
+    ``rows`` names every changed object; anything :func:`patch_view` cannot patch (a
+    changed node set, a Floor) takes :func:`update_graph`."""
+    view = None
+    if prev.meta.get("protocol") is None and prev.meta.get("pruned"):
+        view = patch_view(prev_input.view, source, entities, rows)
+    if view is None or prev.num_nodes != view.n:
+        return update_graph(prev, prev_input, source, kb, entities=entities)
+    changed = np.zeros(view.n, dtype=bool)
+    changed[rows] = True
+    rel, redo, again = patch_relations(prev_input.rel, view, changed)
+    pv, pr = prev_input.view, prev_input.rel
+    states = patch_states(pv, pr, prev_input.states, view, rel, again)
+    mats = prev.x.numpy()[:, MATERIAL_COLS].astype(np.float64)
+    mats[rows] = materials([view.objects[k] for k in rows.tolist()], len(rows))
+    x = node_features(view, states, mats)
+    return _update_edges(prev, prev_input, view, rel, states, x, kb, forced=redo)
+
+
+def _update_edges(
+    prev: GraphData,
+    prev_input: LabelInput,
+    view: SceneView,
+    rel: Relations,
+    states: States,
+    x: np.ndarray,
+    kb: KnowledgeBase,
+    forced: np.ndarray | None = None,
+) -> tuple[GraphData, LabelInput, np.ndarray]:
+    """The graph after a step from its nodes (view, relations, states, features) and the
+    graph before it: a node *changed* when its features, position or relation links
+    changed (or ``forced`` marks it); the candidate pairs and edge features touching a
+    changed node are rebuilt, the rest copied, the shortest paths kept when no link
+    changed."""
+    n = view.n
+    pv = prev_input.view
     la, lb = rel.links()
     pa, pb = prev_input.rel.links()
     keys, prev_keys = la * n + lb, pa * n + pb
     same_links = np.array_equal(keys, prev_keys)
     changed_mask = (x != prev.x.numpy()).any(axis=1) | (view.pos != pv.pos).any(axis=1)
+    if forced is not None:
+        changed_mask |= forced
     if not same_links:
         diff = np.setxor1d(keys, prev_keys)
         changed_mask[diff // n] = True

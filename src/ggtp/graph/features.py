@@ -14,6 +14,9 @@ Column order is fixed by the name lists below.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
 from ggtp.graph.kbindex import COND_KEYS, KBIndex
@@ -75,20 +78,35 @@ _STATE_COLS = [BOOL_FIELDS.index(f) for f in STATE_FIELDS]
 _MAT_INDEX = {m: i for i, m in enumerate(MATERIALS)}
 
 
-def node_features(view: SceneView, states: States) -> np.ndarray:
-    """float32 [N, len(NODE_FEATURE_NAMES)]."""
+MATERIAL_COLS = slice(
+    NODE_FEATURE_NAMES.index(f"mat_{MATERIALS[0]}"),
+    NODE_FEATURE_NAMES.index(f"mat_{MATERIALS[-1]}") + 1,
+)
+"""The material columns of the node features (one-hot of ``salientMaterials``)."""
+
+
+def materials(objects: Sequence[Mapping[str, Any]], n: int) -> np.ndarray:
+    """[n, len(MATERIALS)]: the one-hot materials of ``objects`` (rows past them zero)."""
+    mats = np.zeros((n, len(MATERIALS)))
+    for i, o in enumerate(objects):
+        for m in o.get("salientMaterials") or ():
+            j = _MAT_INDEX.get(m)
+            if j is not None:
+                mats[i, j] = 1.0
+    return mats
+
+
+def node_features(view: SceneView, states: States, mats: np.ndarray | None = None) -> np.ndarray:
+    """float32 [N, len(NODE_FEATURE_NAMES)]; ``mats`` (:func:`materials` of the view's
+    objects) when the caller has them (after a step, only changed objects' rows are new)."""
     n, no = view.n, view.n_objects
     kind = np.zeros((n, len(ENTITY_KIND_FEATURES)))
     kind[no:, 0] = 1.0
     for k, e in enumerate(view.entities):
         kind[no + k, _KIND_COL.get(e["kind"], 0)] = 1.0
     temperature = np.where(states.hot, 1.0, view.numbers[:, 1])
-    mats = np.zeros((n, len(MATERIALS)))
-    for i, o in enumerate(view.objects):
-        for m in o.get("salientMaterials") or ():
-            j = _MAT_INDEX.get(m)
-            if j is not None:
-                mats[i, j] = 1.0
+    if mats is None:
+        mats = materials(view.objects, n)
     x = np.concatenate(
         [
             kind,

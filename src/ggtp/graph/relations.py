@@ -8,6 +8,7 @@ Graphormer's spatial encoding.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,11 +90,21 @@ def _pairs(rows: list[tuple[int, int]]) -> np.ndarray:
 
 def relations(view: SceneView) -> Relations:
     n, no = view.n, view.n_objects
-    inside: list[tuple[int, int]] = []
-    on: list[tuple[int, int]] = []
-    controls: list[tuple[int, int]] = []
-    floors = [i for i, t in enumerate(view.types[:no]) if t == "Floor"]
-    for c in range(no):
+    inside, on, controls = _object_relations(view, range(no))
+    on.extend(_entity_floors(view))
+    ancestors = _ancestors(view, range(n))
+    return Relations(n, _pairs(inside), _pairs(on), _pairs(controls), ancestors)
+
+
+Rows = list[tuple[int, int]]
+
+
+def _object_relations(view: SceneView, objects: Iterable[int]) -> tuple[Rows, Rows, Rows]:
+    """(inside, on, controls) pairs of the given objects, in their order."""
+    inside: Rows = []
+    on: Rows = []
+    controls: Rows = []
+    for c in objects:
         for p in view.parents[c]:
             po = view.objects[p]
             if po.get("openable") or po["objectType"] in CONTAINER_TYPES:
@@ -104,10 +115,22 @@ def relations(view: SceneView) -> Relations:
             j = view.index.get(b)
             if j is not None:
                 controls.append((c, j))
-    if floors and n > no:
-        on.extend(zip(range(no, n), _standing_floor(view, floors).tolist(), strict=True))
-    ancestors = []
-    for i in range(n):
+    return inside, on, controls
+
+
+def _entity_floors(view: SceneView) -> Rows:
+    """(entity, Floor) *on* pairs: every entity stands on a Floor."""
+    n, no = view.n, view.n_objects
+    floors = [i for i, t in enumerate(view.types[:no]) if t == "Floor"]
+    if not floors or n == no:
+        return []
+    return list(zip(range(no, n), _standing_floor(view, floors).tolist(), strict=True))
+
+
+def _ancestors(view: SceneView, nodes: Iterable[int]) -> list[list[int]]:
+    """Per node, every receptacle it is in or on, transitively."""
+    out = []
+    for i in nodes:
         seen: list[int] = []
         stack = list(view.parents[i])
         while stack:
@@ -115,8 +138,66 @@ def relations(view: SceneView) -> Relations:
             if p not in seen and p != i:
                 seen.append(p)
                 stack.extend(view.parents[p])
-        ancestors.append(seen)
-    return Relations(n, _pairs(inside), _pairs(on), _pairs(controls), ancestors)
+        out.append(seen)
+    return out
+
+
+def descendants(rel: Relations, nodes: np.ndarray) -> np.ndarray:
+    """bool [N]: ``nodes`` and every object in or on one of them, transitively (by the
+    object-to-receptacle pairs of ``rel``; entities stand on a Floor but are not in it)."""
+    out = np.zeros(rel.n, dtype=bool)
+    out[nodes] = True
+    pairs = np.concatenate([rel.inside_pairs, rel.on_pairs])
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    frontier = out.copy()
+    while frontier.any():
+        child = pairs[frontier[pairs[:, 1]], 0]
+        new = np.zeros(rel.n, dtype=bool)
+        new[child] = True
+        new &= ~out
+        out |= new
+        frontier = new
+    return out
+
+
+def patch_relations(
+    prev: Relations, view: SceneView, changed: np.ndarray
+) -> tuple[Relations, np.ndarray, np.ndarray]:
+    """:func:`relations` of ``view`` from ``prev`` (the relations before a step) when only
+    the objects marked in ``changed`` (bool [N]) changed. The pairs of those objects and of
+    the objects in or on them (their parent may have changed kind) are found again, the
+    entities' Floors too, and the ancestor lists of every node whose receptacle chain
+    passes through a changed object; the rest is copied. Returns the relations, the
+    objects whose pairs were found again and the nodes whose ancestors were (bool [N]
+    each)."""
+    n, no = view.n, view.n_objects
+    redo = changed.copy()
+    for pairs in (prev.inside_pairs, prev.on_pairs):
+        child = pairs[changed[pairs[:, 1]], 0]
+        redo[child[child < no]] = True
+    redo[no:] = False
+    objects = np.flatnonzero(redo)
+    inside, on, controls = _object_relations(view, objects.tolist())
+
+    def merged(old: np.ndarray, new: Rows) -> np.ndarray:
+        old = old[(old[:, 0] < no) & ~redo[old[:, 0]]]
+        out = np.concatenate([old, _pairs(new)])
+        return out[np.argsort(out[:, 0], kind="stable")]  # object order, as relations()
+
+    on_pairs = np.concatenate([merged(prev.on_pairs, on), _pairs(_entity_floors(view))])
+    again = descendants(prev, objects)
+    ancestors = list(prev.ancestors)
+    nodes = np.flatnonzero(again).tolist()
+    for i, anc in zip(nodes, _ancestors(view, nodes), strict=True):
+        ancestors[i] = anc
+    rel = Relations(
+        n,
+        merged(prev.inside_pairs, inside),
+        on_pairs,
+        merged(prev.controls_pairs, controls),
+        ancestors,
+    )
+    return rel, redo, again
 
 
 def _standing_floor(view: SceneView, floors: list[int]) -> np.ndarray:
@@ -275,8 +356,9 @@ class States:
     enclosed: np.ndarray  # inside a closed openable receptacle (transitively)
 
 
-def derive_states(view: SceneView, rel: Relations) -> States:
-    n, no = view.n, view.n_objects
+def _heat(view: SceneView, rel: Relations) -> tuple[np.ndarray, ...]:
+    """(active, heat, hot of the node itself, closed): the states read from a node's own
+    fields and its controls, before containment."""
     toggled = view.field_bool("isToggled")
     active = toggled.copy()
     ctl = rel.controls_pairs
@@ -286,16 +368,31 @@ def derive_states(view: SceneView, rel: Relations) -> States:
     closed = (
         view.field_bool("receptacle") & view.field_bool("openable") & ~view.field_bool("isOpen")
     )
+    return active, heat, hot, closed
+
+
+def _contained_states(
+    view: SceneView,
+    rel: Relations,
+    heat: np.ndarray,
+    closed: np.ndarray,
+    hot: np.ndarray,
+    enclosed: np.ndarray,
+    nodes: Iterable[int],
+) -> None:
+    """Set ``hot`` (in or on something heating) and ``enclosed`` for the given objects."""
     objs = view.objects
-    enclosed = np.zeros(n, dtype=bool)
     heat_l, closed_l = heat.tolist(), closed.tolist()
-    for i in range(no):
+    for i in nodes:
         anc = rel.ancestors[i]
         if anc:
             if any(heat_l[p] for p in anc):
                 hot[i] = True
             if any(closed_l[p] and contains_centre(objs[p], objs[i]) for p in anc):
                 enclosed[i] = True  # the simulator's rule (sim.visibility.hidden_by)
+
+
+def _wet(view: SceneView, active: np.ndarray) -> np.ndarray:
     wet = view.field_bool("isFilledWithLiquid").copy()
     emit = [k for k in np.flatnonzero(active).tolist() if view.types[k] in WATER_EMITTERS]
     if emit:
@@ -304,4 +401,39 @@ def derive_states(view: SceneView, rel: Relations) -> States:
             view.pos[:, None, 2] - view.pos[None, emit, 2],
         )
         wet |= view.field_bool("receptacle") & (dh <= WET_RADIUS).any(axis=1)
-    return States(active=active, hot=hot, wet=wet, enclosed=enclosed)
+    return wet
+
+
+def derive_states(view: SceneView, rel: Relations) -> States:
+    active, heat, hot, closed = _heat(view, rel)
+    enclosed = np.zeros(view.n, dtype=bool)
+    _contained_states(view, rel, heat, closed, hot, enclosed, range(view.n_objects))
+    return States(active=active, hot=hot, wet=_wet(view, active), enclosed=enclosed)
+
+
+def patch_states(
+    prev_view: SceneView,
+    prev_rel: Relations,
+    prev: States,
+    view: SceneView,
+    rel: Relations,
+    again: np.ndarray,
+) -> States:
+    """:func:`derive_states` after a step from the states before it: a node's own states
+    are array passes; the containment states (hot from a heating receptacle, enclosed) are
+    found again only for the nodes in ``again`` (changed, or their receptacle chain did:
+    :func:`patch_relations`), the nodes whose own heat changed, and everything in or on a
+    node whose heat or closedness changed; the rest keep theirs."""
+    active, heat, hot, closed = _heat(view, rel)
+    _, p_heat, p_hot, p_closed = _heat(prev_view, prev_rel)
+    redo = (
+        again
+        | (hot != p_hot)
+        | descendants(prev_rel, np.flatnonzero((heat != p_heat) | (closed != p_closed)))
+    )
+    keep = ~redo
+    hot[keep] = prev.hot[keep]
+    enclosed = np.where(keep, prev.enclosed, False)
+    nodes = np.flatnonzero(redo[: view.n_objects]).tolist()
+    _contained_states(view, rel, heat, closed, hot, enclosed, nodes)
+    return States(active=active, hot=hot, wet=_wet(view, active), enclosed=enclosed)

@@ -7,6 +7,7 @@ objects in the order given, then the entities.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from operator import itemgetter
@@ -134,10 +135,18 @@ def _floor_under(
     """Per node, the top of the Floor whose footprint holds (or is nearest to) it; the scene's
     floor height when there are fewer than two Floors."""
     floors = [k for k, o in enumerate(objs) if o.get("objectType") == "Floor"]
-    if len(floors) < 2:
+    return _floor_top(pos, center[floors], half[floors], floor_y)
+
+
+def _floor_top(
+    pos: np.ndarray, f_center: np.ndarray, f_half: np.ndarray, floor_y: float
+) -> np.ndarray:
+    """:func:`_floor_under` of the nodes at ``pos`` given the Floors' box centres and half
+    sizes: each node on its own (so a few nodes can be placed again after a step)."""
+    if len(f_center) < 2:
         return np.full(len(pos), floor_y)
-    lo = center[floors][:, [0, 2]] - half[floors][:, [0, 2]]
-    hi = center[floors][:, [0, 2]] + half[floors][:, [0, 2]]
+    lo = f_center[:, [0, 2]] - f_half[:, [0, 2]]
+    hi = f_center[:, [0, 2]] + f_half[:, [0, 2]]
     xz = pos[:, [0, 2]]
     # Inside a footprint the gap is exactly 0, the least possible, so the first footprint
     # that holds a node is its nearest; only nodes outside every footprint (few) need the
@@ -150,7 +159,7 @@ def _floor_under(
         p = xz[out]
         gap = np.maximum(np.maximum(lo[None] - p[:, None], p[:, None] - hi[None]), 0.0)
         nearest[out] = np.argmin(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
-    tops = center[floors, 1] + half[floors, 1]
+    tops = f_center[:, 1] + f_half[:, 1]
     return tops[nearest]
 
 
@@ -175,15 +184,8 @@ def build_view(
     return view
 
 
-def _build_view(
-    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
-    entities: Sequence[Entity | Mapping[str, Any]] | None = None,
-) -> SceneView:
-    name, room, objs, ents, floor_y = as_scene_parts(source, entities)
-    no, ne = len(objs), len(ents)
-    n = no + ne
-    types = [o["objectType"] for o in objs] + [e["kind"] for e in ents]
-    ids = [o["objectId"] for o in objs] + [e["entityId"] for e in ents]
+def _geometry(objs: Sequence[Mapping[str, Any]], ents: list[dict[str, Any]]) -> np.ndarray:
+    """[len(objs) + len(ents), 9]: position, box centre and box size of each node."""
     flat: list[Any] = []  # position, box centre, box size: nine numbers per node
     put = flat.extend
     for o in objs:  # itemgetter reads x, y, z in one C call: a house has thousands
@@ -200,7 +202,44 @@ def _build_view(
         # body centre, not at its feet: 3-D distances are measured from the body.
         y = p["y"] + h / 2
         put((p["x"], y, p["z"], p["x"], y, p["z"], 0.3, h, 0.3))
-    block = np.array(flat, dtype=float).reshape(n, 9)
+    return np.array(flat, dtype=float).reshape(len(objs) + len(ents), 9)
+
+
+def _flags_and_numbers(objs: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
+    """[len(objs), len(BOOL_FIELDS)] bool and [len(objs), 3] (openness, temperature, mass)."""
+    try:  # complete AI2-THOR dicts: one C-level lookup per object
+        rows = [_BOOL_GETTER(o) for o in objs]
+    except KeyError:  # a plain list of partial dicts
+        rows = [tuple(o.get(f) for f in BOOL_FIELDS) for o in objs]
+    flags = np.array(rows, dtype=object).reshape(len(objs), len(BOOL_FIELDS)) == True  # noqa: E712  (None -> False)
+    numbers = np.array(
+        [
+            (
+                o.get("openness") or 0.0,
+                _TEMPERATURE.get(o.get("temperature") or "", 0.0),
+                o.get("mass") or 0.0,
+            )
+            for o in objs
+        ],
+        dtype=float,
+    ).reshape(len(objs), 3)
+    return flags, numbers
+
+
+def _parents(objs: Sequence[Mapping[str, Any]], index: Mapping[str, int]) -> list[list[int]]:
+    return [[index[p] for p in (o.get("parentReceptacles") or []) if p in index] for o in objs]
+
+
+def _build_view(
+    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
+    entities: Sequence[Entity | Mapping[str, Any]] | None = None,
+) -> SceneView:
+    name, room, objs, ents, floor_y = as_scene_parts(source, entities)
+    no, ne = len(objs), len(ents)
+    n = no + ne
+    types = [o["objectType"] for o in objs] + [e["kind"] for e in ents]
+    ids = [o["objectId"] for o in objs] + [e["entityId"] for e in ents]
+    block = _geometry(objs, ents)
     pos, center, size = block[:, 0:3], block[:, 3:6], block[:, 6:9]
     half = size / 2
     floor = _floor_under(objs, pos, center, half, floor_y)
@@ -224,24 +263,75 @@ def _build_view(
     flags = np.zeros((n, len(BOOL_FIELDS)), dtype=bool)
     numbers = np.zeros((n, 3))
     if no:
-        try:  # complete AI2-THOR dicts: one C-level lookup per object
-            rows = [_BOOL_GETTER(o) for o in objs]
-        except KeyError:  # a plain list of partial dicts
-            rows = [tuple(o.get(f) for f in BOOL_FIELDS) for o in objs]
-        flags[:no] = np.array(rows, dtype=object) == True  # noqa: E712  (None -> False)
-        numbers[:no] = [
-            (
-                o.get("openness") or 0.0,
-                _TEMPERATURE.get(o.get("temperature") or "", 0.0),
-                o.get("mass") or 0.0,
-            )
-            for o in objs
-        ]
+        flags[:no], numbers[:no] = _flags_and_numbers(objs)
     view.flags = flags
     view.numbers = numbers
     view.climbable = np.array([t in CLIMBABLE_TYPES for t in types], dtype=bool) & ~view.is_entity
     view.index = {oid: i for i, oid in enumerate(ids)}
-    view.parents = [
-        [view.index[p] for p in (o.get("parentReceptacles") or []) if p in view.index] for o in objs
-    ] + [[] for _ in ents]
+    view.parents = _parents(objs, view.index) + [[] for _ in ents]
+    return view
+
+
+def patch_view(
+    prev: SceneView,
+    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
+    entities: Sequence[Entity | Mapping[str, Any]] | None,
+    rows: np.ndarray,
+) -> SceneView | None:
+    """:func:`build_view` of ``source`` from ``prev``, the view of the same scene before a
+    step, when only the objects at ``rows`` changed (entities are always read again): the
+    same arrays, with those rows (and the entities') read anew and every other row copied.
+    None when that cannot hold: a different node set, scene, floor height, or a changed
+    Floor (every node's height above the floor may move)."""
+    check_source(source, entities)
+    name, room, objs, ents, floor_y = as_scene_parts(source, entities)
+    no, ne = len(objs), len(ents)
+    if (
+        (name, room, floor_y) != (prev.scene, prev.room_type, prev.floor_y)
+        or no != prev.n_objects
+        or ne != len(prev.entities)
+        or [e["entityId"] for e in ents] != prev.ids[no:]
+        or [e["kind"] for e in ents] != prev.types[no:]
+    ):
+        return None
+    try:
+        sub = [objs[k] for k in rows.tolist()]
+        if any(
+            (o["objectId"], o["objectType"]) != (prev.ids[k], prev.types[k])
+            or o["objectType"] == "Floor"
+            for k, o in zip(rows.tolist(), sub, strict=True)
+        ):
+            return None
+        block = _geometry(sub, ents)
+        flags, numbers = _flags_and_numbers(sub)
+        parents = _parents(sub, prev.index)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError):
+        return None  # let the full build name the bad object
+    if not (np.isfinite(block).all()):
+        return None
+    at = np.concatenate([rows.astype(np.int64), np.arange(no, no + ne)])
+    pos, center, size = block[:, 0:3], block[:, 3:6], block[:, 6:9]
+    half = size / 2
+    floors = [k for k, t in enumerate(prev.types[:no]) if t == "Floor"]
+    f_block = _geometry([objs[k] for k in floors], [])
+    floor = _floor_top(pos, f_block[:, 3:6], f_block[:, 6:9] / 2, floor_y)
+    view = copy.copy(prev)
+    view.objects, view.entities = objs, ents
+    for name_, rows_ in (
+        ("pos", pos),
+        ("size", size),
+        ("floor_under", floor),
+        ("bottom", center[:, 1] - half[:, 1] - floor),
+        ("top", center[:, 1] + half[:, 1] - floor),
+        ("box_min", center[:, [0, 2]] - half[:, [0, 2]]),
+        ("box_max", center[:, [0, 2]] + half[:, [0, 2]]),
+    ):
+        arr = getattr(prev, name_).copy()
+        arr[at] = rows_
+        setattr(view, name_, arr)
+    view.flags, view.numbers = prev.flags.copy(), prev.numbers.copy()
+    view.flags[rows], view.numbers[rows] = flags, numbers
+    view.parents = list(prev.parents)
+    for k, p in zip(rows.tolist(), parents, strict=True):
+        view.parents[k] = p
     return view
