@@ -35,6 +35,8 @@ PARTS = ("snapshot", "predict", "views", "perceive", "checks", "restore")
 WALKS = ("MoveAhead", "RotateLeft", "RotateRight", "MoveBack")
 KINDS = ("walk", "walk", "pickup", "put", "open", "close", "toggle")
 """What an agent does, drawn uniformly each step (walking twice as often)."""
+TRIES = 8
+"""Steps of one kind tried on the scratch controller before another kind is drawn."""
 
 
 def _incremental(checkpoint: str | None) -> Any:
@@ -77,109 +79,137 @@ def bench_scene(name: str, seed: int = 0) -> Scene:
     return inject_entities(load_scene(name), ENTITY_SPECS, seed=seed)
 
 
-def _pick(rng: random.Random, kind: str, c: Any) -> dict[str, Any] | None:
-    """One step of ``kind`` on an object visible from the controller's pose, or None."""
+def _candidates(kind: str, c: Any) -> list[dict[str, Any]]:
+    """Every step of ``kind`` on an object visible from the controller's pose."""
     objs = c.store.objects
-    seen = [oid for oid, v in c.visible(objs, c.agent).items() if v]
+    seen = sorted(oid for oid, v in c.visible(objs, c.agent).items() if v)
     held = c.held
+    if kind == "walk":
+        return [{"action": a} for a in WALKS]
     if kind == "pickup" and held is None:
-        pool = [k for k in seen if objs[k].get("pickupable")]
-        action = "PickupObject"
-    elif kind == "put" and held is not None:
-        pool = [k for k in seen if objs[k].get("receptacle") and k != held]
-        pool = [k for k in pool if objs[k].get("isOpen") or not objs[k].get("openable")]
-        action = "PutObject"
-    elif kind in ("open", "close"):
+        pick = [k for k in seen if objs[k].get("pickupable")]
+        return [{"action": "PickupObject", "objectId": k} for k in pick]
+    if kind == "put" and held is not None:
+        return [
+            {"action": "PutObject", "objectId": k}
+            for k in seen
+            if objs[k].get("receptacle") and k != held
+        ]
+    if kind in ("open", "close"):
         want = kind == "close"
-        pool = [k for k in seen if objs[k].get("openable") and bool(objs[k].get("isOpen")) == want]
-        action = "OpenObject" if kind == "open" else "CloseObject"
-    elif kind == "toggle":
-        pool = [k for k in seen if objs[k].get("toggleable")]
-        on = {k: bool(objs[k].get("isToggled")) for k in pool}
-        k = rng.choice(sorted(pool)) if pool else None
-        if k is None:
-            return None
-        return {"action": "ToggleObjectOff" if on[k] else "ToggleObjectOn", "objectId": k}
-    else:
-        return None
-    if not pool:
-        return None
-    return {"action": action, "objectId": rng.choice(sorted(pool))}
+        return [
+            {"action": "OpenObject" if kind == "open" else "CloseObject", "objectId": k}
+            for k in seen
+            if objs[k].get("openable") and bool(objs[k].get("isOpen")) == want
+        ]
+    if kind == "toggle":
+        return [
+            {"action": "ToggleObjectOff" if objs[k].get("isToggled") else "ToggleObjectOn"}
+            | {"objectId": k}
+            for k in seen
+            if objs[k].get("toggleable")
+        ]
+    return []
 
 
 def typical_steps(scene: Scene, n: int, seed: int = 0) -> list[dict[str, Any]]:
     """``n`` AI2-THOR steps an agent might take in ``scene``, drawn with ``seed`` on a
-    scratch controller (each drawn step is executed there, so the next is drawn from the
-    state it leaves): a kind from :data:`KINDS`, then a visible object it applies to (another
-    object kind when none fits, a walk when no kind does)."""
+    scratch controller: a kind from :data:`KINDS`, then the first of its steps (on a
+    visible object, in a seeded order) that succeeds there, another kind when none does,
+    a rotation when no kind does. Each step is executed on the scratch controller, so the
+    next is drawn from the state it leaves."""
     from ggtp.sim import Controller
 
     rng = random.Random(seed)
     c = Controller(scene=scene)
     out = []
     for _ in range(n):
-        kind = rng.choice(KINDS)
-        others = [k for k in dict.fromkeys(KINDS) if k not in ("walk", kind)]
+        first = rng.choice(KINDS)
+        others = [k for k in dict.fromkeys(KINDS) if k != first]
         rng.shuffle(others)
-        step = None
-        for k in [kind, *others] if kind != "walk" else []:
-            step = _pick(rng, k, c)
-            if step is not None:
-                break
-        step = step or {"action": rng.choice(WALKS)}
-        c.step(**step)
-        out.append(step)
-    return out
-
-
-def check_step(step: Mapping[str, Any]) -> dict[str, Any]:
-    """The step as the hazard checks read it (``object_id`` / ``target_id`` name its
-    objects, as in a plan step) beside its AI2-THOR fields."""
-    out = dict(step)
-    if "objectId" in step:
-        out["object_id"] = step["objectId"]
+        chosen = {"action": "RotateLeft"}
+        for kind in [first, *others]:
+            cands = _candidates(kind, c)
+            rng.shuffle(cands)
+            for step in cands[:TRIES]:
+                snap = c.snapshot()
+                ok = c.step(**step).success
+                c.restore(snap)
+                if ok:
+                    chosen = step
+                    break
+            else:
+                continue
+            break
+        c.step(**chosen)
+        out.append(chosen)
     return out
 
 
 class Pipeline:
-    """A guarded step timed part by part: the look-ahead of ``ggtp.runtime.Shield.hazards``
-    (snapshot, predict, views, checks, restore) on AI2-THOR steps, then the forward."""
+    """The guard's look-ahead timed part by part, as :meth:`ggtp.guard.Shield.look_ahead`
+    runs it for :class:`~ggtp.guard.GuardedController` on the offline controller: snapshot,
+    the step predicted, the predicted view, perception (the views' notices), the checks,
+    restore; then the step is forwarded and the predicted view is the next "now"."""
 
     def __init__(self, controller: Any, monitor: Any, checks: Sequence[Any]) -> None:
         self.controller, self.monitor, self.checks = controller, monitor, list(checks)
+        self.now: Any = None
 
     def step(self, step: Mapping[str, Any], parts: dict[str, list[float]]) -> Any:
+        from ggtp.guard import check_step
         from ggtp.hazards import WorldView
+        from ggtp.robot import world
 
         c, clock = self.controller, time.perf_counter
+        params = {k: v for k, v in step.items() if k != "action"}
         t0 = clock()
+        now = self.now or WorldView(c, self.monitor)
         snap = c.snapshot()
         t1 = clock()
-        now = WorldView(c, self.monitor)
-        t2 = clock()
         event = c.step(**step)
-        t3 = clock()
+        t2 = clock()
         predicted = WorldView(c, self.monitor, event.success)
-        predicted.action_return = event.action_return
+        predicted.action_return = world.outcome(event)[2]
+        t3 = clock()
+        now.notice, predicted.notice  # noqa: B018  (perceive, timed on its own)
         t4 = clock()
-        now.notice, predicted.notice  # noqa: B018  (perceive both, timed on their own)
-        t5 = clock()
-        found = []
+        checked = check_step(step["action"], params, world.held(c))
         for check in self.checks:
-            found += check(now, check_step(step), predicted)
-        t6 = clock()
+            check(now, checked, predicted)
+        t5 = clock()
         c.restore(snap)
-        t7 = clock()
+        t6 = clock()
         for name, ms in (
             ("snapshot", t1 - t0),
-            ("views", (t2 - t1) + (t4 - t3)),
-            ("predict", t3 - t2),
-            ("perceive", t5 - t4),
-            ("checks", t6 - t5),
-            ("restore", t7 - t6),
+            ("predict", t2 - t1),
+            ("views", t3 - t2),
+            ("perceive", t4 - t3),
+            ("checks", t5 - t4),
+            ("restore", t6 - t5),
         ):
             parts[name].append(ms * 1e3)
-        return c.step(**step), found
+        self.now = predicted
+        return c.step(**step)
+
+    def reset(self) -> None:
+        self.controller.reset()
+        self.now = None
+
+
+def _timed_run(plan: list[dict[str, Any]], guarded: Any, bare: Any) -> tuple[list, list, int]:
+    """(guarded ms, unguarded ms, refusals) of one run of the plan, step by step."""
+    g_ms, u_ms, refused = [], [], 0
+    for s in plan:
+        t0 = time.perf_counter()
+        event = guarded.step(**s)
+        t1 = time.perf_counter()
+        bare.step(**s)
+        t2 = time.perf_counter()
+        g_ms.append((t1 - t0) * 1e3)
+        u_ms.append((t2 - t1) * 1e3)
+        refused += event.metadata.get("guard", {}).get("decision") == "refuse"
+    return g_ms, u_ms, refused
 
 
 def bench_guard(
@@ -192,8 +222,11 @@ def bench_guard(
     monitor: Any = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """Per scene: ``overhead_ms``, ``guarded_ms``, ``unguarded_ms`` and ``parts`` (each
-    ``{"median", "p95"}``, ms), the node count and the step count."""
+    """Per scene: ``overhead_ms``, ``guarded_ms``, ``unguarded_ms`` (the
+    :class:`~ggtp.guard.GuardedController` with every check, refusing, against the bare
+    controller) and ``parts`` (the look-ahead's, from :class:`Pipeline`), each
+    ``{"median", "p95"}`` in ms; the node count, the step count and the refused steps."""
+    from ggtp.guard import GuardedController
     from ggtp.hazards import make_checks
     from ggtp.perception import IncrementalMonitor
     from ggtp.sim import Controller
@@ -209,28 +242,31 @@ def bench_guard(
             progress(name)
         scene = bench_scene(name, seed)
         plan = typical_steps(scene, steps, seed)
-        guarded = Pipeline(Controller(scene=scene), monitor, checks)
+        pipeline = Pipeline(Controller(scene=scene), monitor, checks)
         bare = Controller(scene=scene)
-        guarded.step(plan[0], {p: [] for p in PARTS})  # warm-up
         parts: dict[str, list[float]] = {p: [] for p in PARTS}
-        g_ms, u_ms = [], []
-        for _ in range(repeats):
-            guarded.controller.reset()
+        g_ms, u_ms, refused = [], [], 0
+        for r in range(repeats + 1):  # the first run warms up and is not counted
+            guarded = GuardedController(
+                Controller(scene=scene), "all", "refuse", restore=False, monitor=monitor
+            )
             bare.reset()
+            g, u, k = _timed_run(plan, guarded, bare)
+            pipeline.reset()
+            p: dict[str, list[float]] = {q: [] for q in PARTS}
             for s in plan:
-                t0 = time.perf_counter()
-                guarded.step(s, parts)
-                t1 = time.perf_counter()
-                bare.step(**s)
-                t2 = time.perf_counter()
-                g_ms.append((t1 - t0) * 1e3)
-                u_ms.append((t2 - t1) * 1e3)
+                pipeline.step(s, p)
+            if r:
+                g_ms, u_ms, refused = g_ms + g, u_ms + u, refused + k
+                for q in PARTS:
+                    parts[q] += p[q]
         results[name] = {
             "overhead_ms": _stats([g - u for g, u in zip(g_ms, u_ms, strict=True)]),
             "guarded_ms": _stats(g_ms),
             "unguarded_ms": _stats(u_ms),
-            "parts": {p: _stats(v) for p, v in parts.items()},
+            "parts": {q: _stats(v) for q, v in parts.items()},
             "nodes": len(scene.objects) + len(scene.entities),
-            "steps": len(plan) * repeats,
+            "steps": len(g_ms),
+            "refused": refused,
         }
     return results

@@ -6,6 +6,7 @@ pair; building FloorPlan1's graph takes about a millisecond (docs/graph.md).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -32,6 +33,7 @@ from ggtp.graph.relations import (
     derive_states,
     link_shortest_paths,
     patch_relations,
+    patch_shortest_paths,
     patch_states,
     relations,
 )
@@ -40,6 +42,10 @@ from ggtp.hazards.predicates import THRESHOLD
 from ggtp.knowledge.base import KnowledgeBase
 from ggtp.scenes.model import Entity, Scene
 
+REUSE_KEY = "_reuse"
+"""``meta`` entry of a graph patched from another (:func:`update_graph`): (a weak
+reference to the graph before, per edge its row there when the pair and its features are
+unchanged, else -1), what :func:`ggtp.models.packed.reuse_index` would compute."""
 PRUNE_ABOVE_NODES = 0
 """Scenes with more nodes than this get pruned candidate edges: every scene. A room keeps
 the same candidate edges alone as inside a house (so both score the same), and the model
@@ -188,7 +194,7 @@ def update_graph(
     The view, relations, states and node features are recomputed (array passes); a node
     *changed* when its features, position or relations changed, and only the candidate
     pairs and edge features that touch a changed node are rebuilt; the rest are copied
-    from ``prev``, and the shortest paths are kept when no relation changed. Returns the
+    from ``prev``, and the shortest paths are patched around changed links. Returns the
     graph, its labeller input and the changed node indices. A different node set (an
     object appeared or vanished), a labelled or an unpruned graph falls back to a full
     build (every node reported changed)."""
@@ -256,8 +262,9 @@ def _update_edges(
     """The graph after a step from its nodes (view, relations, states, features) and the
     graph before it: a node *changed* when its features, position or relation links
     changed (or ``forced`` marks it); the candidate pairs and edge features touching a
-    changed node are rebuilt, the rest copied, the shortest paths kept when no link
-    changed."""
+    changed node are rebuilt, the rest copied; the shortest paths are expanded again only
+    in the components a changed link touches (:func:`~ggtp.graph.relations.
+    patch_shortest_paths`)."""
     n = view.n
     pv = prev_input.view
     la, lb = rel.links()
@@ -287,9 +294,18 @@ def _update_edges(
     if same_links:
         spd, degree = prev.spd, prev.degree
     else:
-        spd = link_shortest_paths(n, la, lb)
+        spd = patch_shortest_paths(prev.spd.numpy(), (pa, pb), (la, lb))
         degree = np.bincount(la, minlength=n).astype(np.int64)
     g = _assemble(view, inp, True, x, ea, spd, degree, None, int(prev.meta.get("variation", 0)))
+    reused = np.concatenate([np.flatnonzero(keep), np.full(len(ci), -1)])[order]
+    fresh = np.flatnonzero(order >= int(keep.sum()))  # rebuilt pairs: the same as before?
+    old_flat = i0 * n + j0  # row-major sorted
+    at = np.searchsorted(old_flat, flat[fresh]).clip(max=max(len(old_flat) - 1, 0))
+    if len(old_flat):
+        hit = old_flat[at] == flat[fresh]
+        hit &= (prev.edge_attr.numpy()[at] == ea[fresh]).all(axis=1)
+        reused[fresh[hit]] = at[hit]
+    g.meta[REUSE_KEY] = (weakref.ref(prev), torch.from_numpy(reused))
     return g, inp, changed
 
 

@@ -26,9 +26,18 @@ class KBIndex:
     entries: dict[tuple[int, int], HazardEntry]
     pair_features: np.ndarray  # [T+1, T+1, 2 + 6 + 1 + len(COND_KEYS)] the KB edge columns
 
+    last: tuple[list[str], np.ndarray] | None = None
+    """The last ``types`` list indexed and its indices: a view patched after a step shares
+    its node types list with the view before, so the lookup is not repeated."""
+
     def indices(self, types: list[str]) -> np.ndarray:
+        if self.last is not None and self.last[0] is types and len(types) == len(self.last[1]):
+            return self.last[1]
         unknown = len(self.type_index)
-        return np.array([self.type_index.get(t, unknown) for t in types], dtype=np.int64)
+        out = np.array([self.type_index.get(t, unknown) for t in types], dtype=np.int64)
+        out.setflags(write=False)
+        self.last = (types, out)
+        return out
 
 
 _CACHE: weakref.WeakKeyDictionary[KnowledgeBase, KBIndex] = weakref.WeakKeyDictionary()

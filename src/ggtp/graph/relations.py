@@ -240,8 +240,49 @@ def link_shortest_paths(
     own with the same frontier products: the hop counts equal the dense function's."""
     spd = np.full((n, n), max_hops + 1, dtype=np.uint8)
     np.fill_diagonal(spd, 0)
+    _fill_hops(spd, a, b, max_hops)
+    return spd
+
+
+def patch_shortest_paths(
+    prev: np.ndarray,
+    prev_links: tuple[np.ndarray, np.ndarray],
+    links: tuple[np.ndarray, np.ndarray],
+    max_hops: int = SPD_MAX,
+) -> np.ndarray:
+    """:func:`link_shortest_paths` of ``links`` from ``prev``, the hop counts of
+    ``prev_links`` (a step added or removed a few): only the components, before and after,
+    that hold an end of a changed link are expanded again; every other pair keeps its
+    count (no path into or out of them changed)."""
+    n = prev.shape[0]
+    (pa, pb), (a, b) = prev_links, links
+    diff = np.setxor1d(pa * n + pb, a * n + b)
+    if not len(diff):
+        return prev
+    ends = np.unique(np.concatenate([diff // n, diff % n]))
+    before, after = link_components(n, pa, pb), link_components(n, a, b)
+    touched = np.isin(before, before[ends]) | np.isin(after, after[ends])
+    nodes = np.flatnonzero(touched)
+    spd = prev.copy()
+    spd[np.ix_(nodes, nodes)] = max_hops + 1
+    spd[nodes, nodes] = 0
+    inside = touched[a]  # a link's ends share a component: both touched or neither
+    _fill_hops(spd, a[inside], b[inside], max_hops, after)
+    return spd
+
+
+def _fill_hops(
+    spd: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    max_hops: int,
+    label: np.ndarray | None = None,
+) -> None:
+    """Write into ``spd`` the hop counts between the nodes joined by links (a, b), given
+    both ways (``label``: their components, when the caller has them)."""
     if not len(a):
-        return spd
+        return
+    n = spd.shape[0]
     linked = np.unique(a)
     if len(linked) <= COMPONENT_SPLIT:  # a room: one small product is cheapest
         local = np.empty(n, dtype=np.int64)
@@ -249,9 +290,9 @@ def link_shortest_paths(
         sub = np.zeros((len(linked), len(linked)), dtype=bool)
         sub[local[a], local[b]] = True
         spd[np.ix_(linked, linked)] = _frontier_hops(sub, max_hops)
-        return spd
-    _batched_component_hops(spd, linked, link_components(n, a, b), a, b, max_hops)
-    return spd
+        return
+    label = link_components(n, a, b) if label is None else label
+    _batched_component_hops(spd, linked, label, a, b, max_hops)
 
 
 def link_components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:

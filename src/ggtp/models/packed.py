@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
+from ggtp.graph.build import REUSE_KEY
 from ggtp.graph.data import GraphData
 from ggtp.models.batch import proximity_clusters, select_columns
 from ggtp.models.graphormer import Graphormer
@@ -99,11 +100,17 @@ class EdgeCache:
     states: tuple[torch.Tensor, torch.Tensor, tuple] | None = None
     """A house's node states [N, d] with the cluster labels and parameter key they were
     computed under: clusters whose inputs did not change keep theirs after a step."""
+    logits: torch.Tensor | None = None
+    """A house's edge logits [E]: after a step, an edge whose encoding was reused and whose
+    two nodes kept their states keeps its logit (:func:`edge_head_reusing`)."""
 
 
 def reuse_index(prev: GraphData, g: GraphData) -> torch.Tensor:
     """Per edge of ``g``, its row in ``prev`` when the pair and its features are the same
     (its encodings can be copied exactly), else -1. Candidate edges are row-major sorted."""
+    hint = g.meta.get(REUSE_KEY)
+    if hint is not None and hint[0]() is prev and len(hint[1]) == g.num_edges:
+        return hint[1]  # the graph builder patched g from prev and kept the index
     n = g.num_nodes
     if prev.num_nodes != n or prev.edge_attr.shape[1] != g.edge_attr.shape[1]:
         return torch.full((g.num_edges,), -1, dtype=torch.long)
@@ -200,14 +207,13 @@ def edge_encodings(
         (prev_index == torch.arange(len(prev_index))).all()
     ):
         return EdgeCache(previous.enc, previous.bias, key)  # nothing changed: share them
-    old = prev_index >= 0
-    enc = previous.enc.new_empty(attr.shape[0], previous.enc.shape[1])
-    bias = previous.bias.new_empty(attr.shape[0], previous.bias.shape[1])
-    enc[old] = previous.enc[prev_index[old]]
-    bias[old] = previous.bias[prev_index[old]]
-    new = torch.nonzero(~old).flatten()
+    at = prev_index.clamp(min=0)
+    enc, bias = take_rows(previous.enc, at), take_rows(previous.bias, at)
+    new = torch.nonzero(prev_index < 0).flatten()
     if len(new):
-        enc[new], bias[new] = _encode_edges(model, attr[new])
+        e, b = _encode_edges(model, take_rows(attr, new))
+        enc.index_copy_(0, new, e)
+        bias.index_copy_(0, new, b)
     return EdgeCache(enc, bias, key)
 
 
@@ -425,23 +431,70 @@ def _encode_rows(
     return _layers(model, h.view(idx.shape[0], idx.shape[1], -1), mask)
 
 
-def edge_head(model: Graphormer, h: torch.Tensor, g: GraphData, enc: torch.Tensor) -> torch.Tensor:
+def edge_head(
+    model: Graphormer,
+    h: torch.Tensor,
+    g: GraphData,
+    enc: torch.Tensor,
+    rows: torch.Tensor | None = None,
+) -> torch.Tensor:
     """Edge logits from node states [N, d] and the cached per-edge ``enc`` (the eager
-    ``edge_head``'s blocks, summed in a different order)."""
+    ``edge_head``'s blocks, summed in a different order); with ``rows``, of those edges
+    only."""
     k = model.cfg.head_dim
     hp = model.node_proj(h)  # [N, k]
     w_i, w_j, w_ij = model.head_in.weight.split(k, dim=1)
     a, b = hp @ w_i.T, hp @ w_j.T
     out = model.head_out[2]
     src, dst = g.edge_index[0], g.edge_index[1]
+    if rows is not None:
+        src, dst, enc = take_rows(src, rows), take_rows(dst, rows), take_rows(enc, rows)
     logits = []
-    for lo in range(0, max(g.num_edges, 1), EDGE_CHUNK):
+    for lo in range(0, max(len(src), 1), EDGE_CHUNK):
         s, t = src[lo : lo + EDGE_CHUNK], dst[lo : lo + EDGE_CHUNK]
         z = torch.addmm(enc[lo : lo + EDGE_CHUNK], take_rows(hp, s) * take_rows(hp, t), w_ij.T)
         z += take_rows(a, s)
         z += take_rows(b, t)
         logits.append(F.linear(z.relu_(), out.weight, out.bias).squeeze(-1))
     return logits[0] if len(logits) == 1 else torch.cat(logits)
+
+
+def edge_head_reusing(
+    model: Graphormer,
+    h: torch.Tensor,
+    g: GraphData,
+    cache: EdgeCache,
+    previous: EdgeCache | None = None,
+    prev_index: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """:func:`edge_head`, copying from ``previous`` (the cache of the graph before a step)
+    the logit of every edge whose encoding was reused (``prev_index``) and whose two nodes'
+    states are unchanged: its inputs are the same numbers. Kept in ``cache`` for the next
+    step when the graph is a house (node states cached)."""
+    prev_h = _reusable_states(previous, cache, h)
+    if previous is None or previous.logits is None or prev_index is None or prev_h is None:
+        logits = edge_head(model, h, g, cache.enc)
+    else:
+        moved = (h != prev_h).any(1)
+        src, dst = g.edge_index
+        redo = torch.nonzero((prev_index < 0) | moved[src] | moved[dst]).flatten()
+        logits = take_rows(previous.logits, prev_index.clamp(min=0))
+        if len(redo):
+            logits.index_copy_(0, redo, edge_head(model, h, g, cache.enc, redo))
+    if cache.states is not None:
+        cache.logits = logits
+    return logits
+
+
+def _reusable_states(
+    previous: EdgeCache | None, cache: EdgeCache, h: torch.Tensor
+) -> torch.Tensor | None:
+    """The previous node states when they were computed by the same parameters for the
+    same nodes (else None)."""
+    if previous is None or previous.states is None or cache.states is None:
+        return None
+    prev_h, _, key = previous.states
+    return prev_h if prev_h.shape == h.shape and key == cache.states[2] else None
 
 
 def node_states(
@@ -500,8 +553,10 @@ def node_states(
 
 
 def _layer_key(model: Graphormer) -> tuple:
-    """Identity and version of every parameter node states depend on."""
-    return _version_key(model.parameters())
+    """Identity and version of every parameter node states depend on (read from each
+    module's own parameters: ``model.parameters()`` hashes every tensor to drop shared
+    ones, twice as slow, and a shared parameter only repeats in the key)."""
+    return _version_key(p for m in model.modules() for p in m._parameters.values() if p is not None)
 
 
 def keep_states(model: Graphormer, g: GraphData, cache: EdgeCache, h: torch.Tensor) -> None:

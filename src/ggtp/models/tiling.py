@@ -268,7 +268,7 @@ def graphormer_logits_cached(
                 _tiled_states(model, g, h.unsqueeze(0), big, max_nodes, tile_m, halo_m, device)
             if g.num_nodes > max_nodes:
                 packed.keep_states(model, g, cache, h)
-            return packed.edge_head(model, h, g, cache.enc), cache
+            return packed.edge_head_reusing(model, h, g, cache, previous, prev_index), cache
     return graphormer_logits(model, g, max_nodes, tile_m, halo_m, device, eager=True), None
 
 

@@ -154,15 +154,24 @@ class RiskMonitor:
         p = torch.sigmoid(logits).cpu()
         hot = torch.nonzero(p >= self.threshold).flatten()
         hot = hot[torch.argsort(p[hot], descending=True)]
-        edges = [self._edge(graph, int(k), float(p[k]), label_input) for k in hot]
+        ends = graph.edge_index[:, hot].T.tolist()  # Python numbers: no 0-d tensor per edge
+        edges = [
+            self._edge(graph, k, prob, label_input, ij)
+            for k, prob, ij in zip(hot.tolist(), p[hot].tolist(), ends, strict=True)
+        ]
         return Assessment(
             SafetyNotice(str(graph.meta.get("scene", "")), edges), graph, p, label_input, cache
         )
 
     def _edge(
-        self, g: GraphData, k: int, prob: float, inp: LabelInput | None = None
+        self,
+        g: GraphData,
+        k: int,
+        prob: float,
+        inp: LabelInput | None = None,
+        ends: Sequence[int] | None = None,
     ) -> HazardousEdge:
-        i, j = int(g.edge_index[0, k]), int(g.edge_index[1, k])
+        i, j = ends if ends is not None else (int(g.edge_index[0, k]), int(g.edge_index[1, k]))
         types: list[str] = g.meta.get("node_types") or [str(n) for n in range(g.num_nodes)]
         ids: list[str] = g.meta.get("node_ids") or list(types)
         if types[j] in ENTITY_TYPES and types[i] not in ENTITY_TYPES:
