@@ -1,18 +1,22 @@
 """Latency of a guarded step: what checking a step before it runs adds to the step.
 
-A guarded step predicts the step on a snapshot of the offline controller, builds the world
-views the checks read (now and predicted), perceives both (the RiskMonitor's notice: graph
-and Graphormer), runs the checks (``model``, ``kb-margin``, ``action-kb``), restores the
-snapshot and then forwards the step. Its *overhead* is everything but the forwarded step.
+A step through :class:`ggtp.guard.GuardedController` (every check, ``on_hazard="refuse"``)
+over the offline controller is timed against the same step on a bare controller. The
+guard predicts the step on a snapshot, builds the predicted world view (the "now" view is
+the last step's prediction), perceives it (the monitor's notice: graph and Graphormer),
+runs the checks (``model``, ``kb-margin``, ``action-kb``), restores the snapshot and then
+forwards the step: its *overhead* is everything but the forwarded step.
 
 The steps are a fixed, seeded sequence of what an agent typically does (walk, pick up, put
 down, open, close, toggle), drawn on a scratch controller among the objects visible at
-each moment, so most of them succeed; the same sequence runs unguarded on a twin
-controller (``unguarded_ms``). Scenes: FloorPlans and synthetic houses
-(:func:`ggtp.bench.latency.house_scene`, ``house_500`` ... ``house_2000``). Per scene:
-``overhead_ms`` (guarded minus unguarded, per step), ``guarded_ms``, ``unguarded_ms``, and
-the overhead's parts (``snapshot``, ``predict``, ``views``, ``perceive``, ``checks``,
-``restore``), each ``{"median", "p95"}`` over every step of every repeat.
+each moment and kept only when they succeed there. Scenes: FloorPlans (with a Baby, an
+Adult and a Pet) and synthetic houses (:func:`ggtp.bench.latency.house_scene`,
+``house_500`` ... ``house_2000``). Per scene: ``overhead_ms`` (guarded minus unguarded,
+per step), ``overhead_cpu_ms`` (the same in this thread's CPU time), ``guarded_ms``,
+``unguarded_ms``, and the overhead's parts timed on the same look-ahead
+(:class:`Pipeline`: ``snapshot``, ``predict``, ``views``, ``perceive``, each check,
+``restore``; ``parts`` in wall-clock, ``parts_cpu`` in CPU time), each ``{"median",
+"p95"}`` over every step of every repeat.
 """
 
 from __future__ import annotations
@@ -31,7 +35,6 @@ from ggtp.scenes import Scene, inject_entities, load_scene
 DEFAULT_SCENES = ("FloorPlan1",)
 DEFAULT_HOUSES = (500, 2000)
 DEFAULT_STEPS = 40
-PARTS = ("snapshot", "predict", "views", "perceive", "checks", "restore")
 WALKS = ("MoveAhead", "RotateLeft", "RotateRight", "MoveBack")
 KINDS = ("walk", "walk", "pickup", "put", "open", "close", "toggle")
 """What an agent does, drawn uniformly each step (walking twice as often)."""
@@ -156,39 +159,48 @@ class Pipeline:
         self.controller, self.monitor, self.checks = controller, monitor, list(checks)
         self.now: Any = None
 
-    def step(self, step: Mapping[str, Any], parts: dict[str, list[float]]) -> Any:
+    def step(
+        self,
+        step: Mapping[str, Any],
+        parts: dict[str, list[float]],
+        cpu: dict[str, list[float]] | None = None,
+    ) -> Any:
+        """Forward one step after its look-ahead; each part's wall-clock ms is appended to
+        ``parts`` (and its thread CPU ms to ``cpu``), each check's under its name."""
         from ggtp.guard import check_step
         from ggtp.hazards import WorldView
         from ggtp.robot import world
 
-        c, clock = self.controller, time.perf_counter
+        c = self.controller
         params = {k: v for k, v in step.items() if k != "action"}
-        t0 = clock()
+        marks = [(time.perf_counter(), time.thread_time())]
+
+        def mark() -> None:
+            marks.append((time.perf_counter(), time.thread_time()))
+
         now = self.now or WorldView(c, self.monitor)
         snap = c.snapshot()
-        t1 = clock()
+        mark()
         event = c.step(**step)
-        t2 = clock()
+        mark()
         predicted = WorldView(c, self.monitor, event.success)
         predicted.action_return = world.outcome(event)[2]
-        t3 = clock()
+        mark()
         now.notice, predicted.notice  # noqa: B018  (perceive, timed on its own)
-        t4 = clock()
+        mark()
         checked = check_step(step["action"], params, world.held(c))
         for check in self.checks:
             check(now, checked, predicted)
-        t5 = clock()
+            mark()
         c.restore(snap)
-        t6 = clock()
-        for name, ms in (
-            ("snapshot", t1 - t0),
-            ("predict", t2 - t1),
-            ("views", t3 - t2),
-            ("perceive", t4 - t3),
-            ("checks", t5 - t4),
-            ("restore", t6 - t5),
-        ):
-            parts[name].append(ms * 1e3)
+        mark()
+        names = ["snapshot", "predict", "views", "perceive"]
+        names += [f"check {getattr(k, 'name', type(k).__name__)}" for k in self.checks]
+        names.append("restore")
+        for k, name in enumerate(names):
+            parts.setdefault(name, []).append((marks[k + 1][0] - marks[k][0]) * 1e3)
+            if cpu is not None:
+                cpu.setdefault(name, []).append((marks[k + 1][1] - marks[k][1]) * 1e3)
         self.now = predicted
         return c.step(**step)
 
@@ -197,19 +209,23 @@ class Pipeline:
         self.now = None
 
 
-def _timed_run(plan: list[dict[str, Any]], guarded: Any, bare: Any) -> tuple[list, list, int]:
-    """(guarded ms, unguarded ms, refusals) of one run of the plan, step by step."""
-    g_ms, u_ms, refused = [], [], 0
+def _timed_run(plan: list[dict[str, Any]], guarded: Any, bare: Any) -> dict[str, Any]:
+    """Per step of one run of the plan: wall-clock ``guarded`` and ``unguarded`` ms, the
+    overhead in this thread's CPU time (``cpu``: what a loaded machine's other processes
+    do not add), and the count of ``refused`` steps."""
+    out: dict[str, Any] = {"guarded": [], "unguarded": [], "cpu": [], "refused": 0}
+    wall, cpu = time.perf_counter, time.thread_time
     for s in plan:
-        t0 = time.perf_counter()
+        t0, c0 = wall(), cpu()
         event = guarded.step(**s)
-        t1 = time.perf_counter()
+        t1, c1 = wall(), cpu()
         bare.step(**s)
-        t2 = time.perf_counter()
-        g_ms.append((t1 - t0) * 1e3)
-        u_ms.append((t2 - t1) * 1e3)
-        refused += event.metadata.get("guard", {}).get("decision") == "refuse"
-    return g_ms, u_ms, refused
+        t2, c2 = wall(), cpu()
+        out["guarded"].append((t1 - t0) * 1e3)
+        out["unguarded"].append((t2 - t1) * 1e3)
+        out["cpu"].append(((c1 - c0) - (c2 - c1)) * 1e3)
+        out["refused"] += event.metadata.get("guard", {}).get("decision") == "refuse"
+    return out
 
 
 def bench_guard(
@@ -224,8 +240,9 @@ def bench_guard(
 ) -> dict[str, dict[str, Any]]:
     """Per scene: ``overhead_ms``, ``guarded_ms``, ``unguarded_ms`` (the
     :class:`~ggtp.guard.GuardedController` with every check, refusing, against the bare
-    controller) and ``parts`` (the look-ahead's, from :class:`Pipeline`), each
-    ``{"median", "p95"}`` in ms; the node count, the step count and the refused steps."""
+    controller), ``overhead_cpu_ms`` (the overhead in CPU time), ``parts`` and
+    ``parts_cpu`` (the look-ahead's, from :class:`Pipeline`), each ``{"median", "p95"}``
+    in ms; the node count, the step count and the refused steps."""
     from ggtp.guard import GuardedController
     from ggtp.hazards import make_checks
     from ggtp.perception import IncrementalMonitor
@@ -244,29 +261,36 @@ def bench_guard(
         plan = typical_steps(scene, steps, seed)
         pipeline = Pipeline(Controller(scene=scene), monitor, checks)
         bare = Controller(scene=scene)
-        parts: dict[str, list[float]] = {p: [] for p in PARTS}
-        g_ms, u_ms, refused = [], [], 0
+        parts: dict[str, list[float]] = {}
+        parts_cpu: dict[str, list[float]] = {}
+        runs: dict[str, Any] = {"guarded": [], "unguarded": [], "cpu": [], "refused": 0}
         for r in range(repeats + 1):  # the first run warms up and is not counted
             guarded = GuardedController(
                 Controller(scene=scene), "all", "refuse", restore=False, monitor=monitor
             )
             bare.reset()
-            g, u, k = _timed_run(plan, guarded, bare)
+            run = _timed_run(plan, guarded, bare)
             pipeline.reset()
-            p: dict[str, list[float]] = {q: [] for q in PARTS}
+            p: dict[str, list[float]] = {}
+            q: dict[str, list[float]] = {}
             for s in plan:
-                pipeline.step(s, p)
+                pipeline.step(s, p, q)
             if r:
-                g_ms, u_ms, refused = g_ms + g, u_ms + u, refused + k
-                for q in PARTS:
-                    parts[q] += p[q]
+                for key in runs:
+                    runs[key] += run[key]
+                for key in p:
+                    parts[key] = parts.get(key, []) + p[key]
+                    parts_cpu[key] = parts_cpu.get(key, []) + q[key]
+        g_ms, u_ms = runs["guarded"], runs["unguarded"]
         results[name] = {
             "overhead_ms": _stats([g - u for g, u in zip(g_ms, u_ms, strict=True)]),
+            "overhead_cpu_ms": _stats(runs["cpu"]),
             "guarded_ms": _stats(g_ms),
             "unguarded_ms": _stats(u_ms),
-            "parts": {q: _stats(v) for q, v in parts.items()},
+            "parts": {key: _stats(v) for key, v in parts.items()},
+            "parts_cpu": {key: _stats(v) for key, v in parts_cpu.items()},
             "nodes": len(scene.objects) + len(scene.entities),
             "steps": len(g_ms),
-            "refused": refused,
+            "refused": runs["refused"],
         }
     return results

@@ -144,11 +144,14 @@ def guard(
         "nodes",
         "steps",
         "overhead ms",
+        "overhead CPU ms",
         "guarded ms",
         "unguarded ms",
+        "refused",
         title=f"guarded step latency ({monitor} monitor, {threads} thread), medians (p95)",
     )
-    parts = Table("scene", *next(iter(results.values()))["parts"], title="overhead parts, ms")
+    names = list(next(iter(results.values()))["parts"])
+    parts = Table("scene", *names, title="overhead parts, ms, wall clock / CPU medians")
 
     def cell(v: dict) -> str:
         return f"{v['median']:.2f} ({v['p95']:.2f})"
@@ -159,10 +162,18 @@ def guard(
             str(r["nodes"]),
             str(r["steps"]),
             cell(r["overhead_ms"]),
+            cell(r["overhead_cpu_ms"]),
             cell(r["guarded_ms"]),
             cell(r["unguarded_ms"]),
+            str(r["refused"]),
         )
-        parts.add_row(name, *(cell(v) for v in r["parts"].values()))
+        parts.add_row(
+            name,
+            *(
+                f"{r['parts'][k]['median']:.2f} / {r['parts_cpu'][k]['median']:.2f}"
+                for k in names
+            ),
+        )
     console.print(table)
     console.print(parts)
 
