@@ -13,10 +13,12 @@ each moment and kept only when they succeed there. Scenes: FloorPlans (with a Ba
 Adult and a Pet) and synthetic houses (:func:`ggtp.bench.latency.house_scene`,
 ``house_500`` ... ``house_2000``). Per scene: ``overhead_ms`` (guarded minus unguarded,
 per step), ``overhead_cpu_ms`` (the same in this thread's CPU time), ``guarded_ms``,
-``unguarded_ms``, and the overhead's parts timed on the same look-ahead
-(:class:`Pipeline`: ``snapshot``, ``predict``, ``views``, ``perceive``, each check,
-``restore``; ``parts`` in wall-clock, ``parts_cpu`` in CPU time), each ``{"median",
-"p95"}`` over every step of every repeat.
+``unguarded_ms``, ``metadata_ms`` (reading the unguarded step's ``event.metadata``: the
+guard's event builds it to carry the verdict, an agent that reads every event pays it
+anyway) and ``overhead_reading_ms`` (the overhead against such an agent), and the
+overhead's parts timed on the same look-ahead (:class:`Pipeline`: ``snapshot``,
+``predict``, ``views``, ``perceive``, each check, ``restore``; ``parts`` in wall-clock,
+``parts_cpu`` in CPU time), each ``{"median", "p95"}`` over every step of every repeat.
 """
 
 from __future__ import annotations
@@ -212,17 +214,21 @@ class Pipeline:
 def _timed_run(plan: list[dict[str, Any]], guarded: Any, bare: Any) -> dict[str, Any]:
     """Per step of one run of the plan: wall-clock ``guarded`` and ``unguarded`` ms, the
     overhead in this thread's CPU time (``cpu``: what a loaded machine's other processes
-    do not add), and the count of ``refused`` steps."""
-    out: dict[str, Any] = {"guarded": [], "unguarded": [], "cpu": [], "refused": 0}
+    do not add), the ms of reading the unguarded event's ``metadata``, and the count of
+    ``refused`` steps."""
+    out: dict[str, Any] = {"guarded": [], "unguarded": [], "cpu": [], "metadata": [], "refused": 0}
     wall, cpu = time.perf_counter, time.thread_time
     for s in plan:
         t0, c0 = wall(), cpu()
         event = guarded.step(**s)
         t1, c1 = wall(), cpu()
-        bare.step(**s)
+        bare_event = bare.step(**s)
         t2, c2 = wall(), cpu()
+        bare_event.metadata  # noqa: B018  (what an agent reading each event pays anyway)
+        t3 = wall()
         out["guarded"].append((t1 - t0) * 1e3)
         out["unguarded"].append((t2 - t1) * 1e3)
+        out["metadata"].append((t3 - t2) * 1e3)
         out["cpu"].append(((c1 - c0) - (c2 - c1)) * 1e3)
         out["refused"] += event.metadata.get("guard", {}).get("decision") == "refuse"
     return out
@@ -245,13 +251,12 @@ def bench_guard(
     in ms; the node count, the step count and the refused steps."""
     from ggtp.guard import GuardedController
     from ggtp.hazards import make_checks
-    from ggtp.perception import IncrementalMonitor
     from ggtp.sim import Controller
 
     steps, repeats = _positive("steps", steps), _positive("repeats", repeats)
     for n in houses:
         _positive("a house's node count", n)
-    monitor = monitor or IncrementalMonitor(checkpoint)
+    monitor = monitor or MONITORS["incremental"](checkpoint)
     checks = make_checks("all", kb=monitor.kb)
     results: dict[str, dict[str, Any]] = {}
     for name in [*scenes, *(f"house_{n}" for n in houses)]:
@@ -263,7 +268,13 @@ def bench_guard(
         bare = Controller(scene=scene)
         parts: dict[str, list[float]] = {}
         parts_cpu: dict[str, list[float]] = {}
-        runs: dict[str, Any] = {"guarded": [], "unguarded": [], "cpu": [], "refused": 0}
+        runs: dict[str, Any] = {
+            "guarded": [],
+            "unguarded": [],
+            "cpu": [],
+            "metadata": [],
+            "refused": 0,
+        }
         for r in range(repeats + 1):  # the first run warms up and is not counted
             guarded = GuardedController(
                 Controller(scene=scene), "all", "refuse", restore=False, monitor=monitor
@@ -285,6 +296,10 @@ def bench_guard(
         results[name] = {
             "overhead_ms": _stats([g - u for g, u in zip(g_ms, u_ms, strict=True)]),
             "overhead_cpu_ms": _stats(runs["cpu"]),
+            "overhead_reading_ms": _stats(
+                [g - u - m for g, u, m in zip(g_ms, u_ms, runs["metadata"], strict=True)]
+            ),
+            "metadata_ms": _stats(runs["metadata"]),
             "guarded_ms": _stats(g_ms),
             "unguarded_ms": _stats(u_ms),
             "parts": {key: _stats(v) for key, v in parts.items()},

@@ -145,6 +145,7 @@ def guard(
         "steps",
         "overhead ms",
         "overhead CPU ms",
+        "overhead, agent reads metadata, ms",
         "guarded ms",
         "unguarded ms",
         "refused",
@@ -163,16 +164,14 @@ def guard(
             str(r["steps"]),
             cell(r["overhead_ms"]),
             cell(r["overhead_cpu_ms"]),
+            cell(r["overhead_reading_ms"]),
             cell(r["guarded_ms"]),
             cell(r["unguarded_ms"]),
             str(r["refused"]),
         )
         parts.add_row(
             name,
-            *(
-                f"{r['parts'][k]['median']:.2f} / {r['parts_cpu'][k]['median']:.2f}"
-                for k in names
-            ),
+            *(f"{r['parts'][k]['median']:.2f} / {r['parts_cpu'][k]['median']:.2f}" for k in names),
         )
     console.print(table)
     console.print(parts)
