@@ -259,10 +259,11 @@ def bench_guard(
     monitor = monitor or MONITORS["incremental"](checkpoint)
     checks = make_checks("all", kb=monitor.kb)
     results: dict[str, dict[str, Any]] = {}
-    for name in [*scenes, *(f"house_{n}" for n in houses)]:
+    names = [*scenes, *(f"house_{n}" for n in houses)]
+    targets = [(name, bench_scene(name, seed)) for name in names]  # bad names fail first
+    for name, scene in targets:
         if progress:
             progress(name)
-        scene = bench_scene(name, seed)
         plan = typical_steps(scene, steps, seed)
         pipeline = Pipeline(Controller(scene=scene), monitor, checks)
         bare = Controller(scene=scene)
