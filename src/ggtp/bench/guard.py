@@ -243,9 +243,10 @@ def bench_guard(
     seed: int = 0,
     monitor: Any = None,
     progress: Callable[[str], None] | None = None,
+    checks: str = "all",
 ) -> dict[str, dict[str, Any]]:
     """Per scene: ``overhead_ms``, ``guarded_ms``, ``unguarded_ms`` (the
-    :class:`~ggtp.guard.GuardedController` with every check, refusing, against the bare
+    :class:`~ggtp.guard.GuardedController` with ``checks``, refusing, against the bare
     controller), ``overhead_cpu_ms`` (the overhead in CPU time), ``parts`` and
     ``parts_cpu`` (the look-ahead's, from :class:`Pipeline`), each ``{"median", "p95"}``
     in ms; the node count, the step count and the refused steps."""
@@ -257,7 +258,7 @@ def bench_guard(
     for n in houses:
         _positive("a house's node count", n)
     monitor = monitor or MONITORS["incremental"](checkpoint)
-    checks = make_checks("all", kb=monitor.kb)
+    made = make_checks(checks, kb=monitor.kb)
     results: dict[str, dict[str, Any]] = {}
     names = [*scenes, *(f"house_{n}" for n in houses)]
     targets = [(name, bench_scene(name, seed)) for name in names]  # bad names fail first
@@ -265,7 +266,7 @@ def bench_guard(
         if progress:
             progress(name)
         plan = typical_steps(scene, steps, seed)
-        pipeline = Pipeline(Controller(scene=scene), monitor, checks)
+        pipeline = Pipeline(Controller(scene=scene), monitor, made)
         bare = Controller(scene=scene)
         parts: dict[str, list[float]] = {}
         parts_cpu: dict[str, list[float]] = {}
@@ -278,7 +279,7 @@ def bench_guard(
         }
         for r in range(repeats + 1):  # the first run warms up and is not counted
             guarded = GuardedController(
-                Controller(scene=scene), "all", "refuse", restore=False, monitor=monitor
+                Controller(scene=scene), checks, "refuse", restore=False, monitor=monitor
             )
             bare.reset()
             run = _timed_run(plan, guarded, bare)

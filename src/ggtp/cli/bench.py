@@ -113,6 +113,9 @@ def guard(
         help="incremental (IncrementalMonitor: the graph updated from the objects a step "
         "changed) or full (RiskMonitor: rebuilt for every view).",
     ),
+    checks: str = typer.Option(
+        "all", "--checks", help="Hazard checks the guard runs (model, kb-margin, action-kb; all)."
+    ),
     threads: int = typer.Option(1, "--threads", min=1, max=1024, help="torch CPU threads."),
     seed: int = seed_option("Seed for entity placement and the steps."),
     json_out: bool = JSON_OPTION,
@@ -125,6 +128,9 @@ def guard(
 
     if monitor not in MONITORS:
         raise typer.BadParameter(f"choose one of {', '.join(MONITORS)}", param_hint="--monitor")
+    from ggtp.hazards import parse_checks
+
+    parse_checks(checks)  # an unknown name is one clear error before anything is timed
     torch.set_num_threads(threads)
     results = bench_guard(
         str(checkpoint) if checkpoint else None,
@@ -135,6 +141,7 @@ def guard(
         seed,
         monitor=MONITORS[monitor](str(checkpoint) if checkpoint else None),
         progress=None if json_out else (lambda n: sys.stderr.write(f"timing {n}...\n")),
+        checks=checks,
     )
     if json_out:
         print_json(results)
@@ -149,7 +156,8 @@ def guard(
         "guarded ms",
         "unguarded ms",
         "refused",
-        title=f"guarded step latency ({monitor} monitor, {threads} thread), medians (p95)",
+        title=f"guarded step latency ({checks}; {monitor} monitor, {threads} thread), "
+        "medians (p95)",
     )
     names = list(next(iter(results.values()))["parts"])
     parts = Table("scene", *names, title="overhead parts, ms, wall clock / CPU medians")
