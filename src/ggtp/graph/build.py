@@ -6,6 +6,7 @@ pair; building FloorPlan1's graph takes about a millisecond (docs/graph.md).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -16,20 +17,35 @@ from ggtp.errors import GGTPError
 from ggtp.graph.data import GraphData
 from ggtp.graph.features import (
     EDGE_FEATURE_NAMES,
+    MATERIAL_COLS,
     NODE_FEATURE_NAMES,
     candidate_pairs,
     edge_features,
+    materials,
     node_features,
 )
 from ggtp.graph.kbindex import kb_index
 from ggtp.graph.labels import LABELLERS, PROTOCOL_VERSIONS, LabelInput
 from ggtp.graph.paths import typed_links
-from ggtp.graph.relations import derive_states, link_shortest_paths, relations
-from ggtp.graph.view import SceneView, build_view
+from ggtp.graph.relations import (
+    Relations,
+    States,
+    derive_states,
+    link_shortest_paths,
+    patch_relations,
+    patch_shortest_paths,
+    patch_states,
+    relations,
+)
+from ggtp.graph.view import SceneView, build_view, patch_view
 from ggtp.hazards.predicates import THRESHOLD
 from ggtp.knowledge.base import KnowledgeBase
 from ggtp.scenes.model import Entity, Scene
 
+REUSE_KEY = "_reuse"
+"""``meta`` entry of a graph patched from another (:func:`update_graph`): (a weak
+reference to the graph before, per edge its row there when the pair and its features are
+unchanged, else -1), what :func:`ggtp.models.packed.reuse_index` would compute."""
 PRUNE_ABOVE_NODES = 0
 """Scenes with more nodes than this get pruned candidate edges: every scene. A room keeps
 the same candidate edges alone as inside a house (so both score the same), and the model
@@ -167,7 +183,7 @@ def update_graph(
     The view, relations, states and node features are recomputed (array passes); a node
     *changed* when its features, position or relations changed, and only the candidate
     pairs and edge features that touch a changed node are rebuilt; the rest are copied
-    from ``prev``, and the shortest paths are kept when no relation changed. Returns the
+    from ``prev``, and the shortest paths are patched around changed links. Returns the
     graph, its labeller input and the changed node indices. A different node set (an
     object appeared or vanished), a labelled or an unpruned graph falls back to a full
     build (every node reported changed)."""
@@ -182,15 +198,71 @@ def update_graph(
     ):
         g, inp = build_graph_and_input(source, kb, entities=entities)
         return g, inp, np.arange(view.n)
-    n = view.n
     rel = relations(view)
     states = derive_states(view, rel)
     x = node_features(view, states)
+    return _update_edges(prev, prev_input, view, rel, states, x, kb)
+
+
+def patch_graph(
+    prev: GraphData,
+    prev_input: LabelInput,
+    source: Scene | Mapping[str, Any] | Sequence[Mapping[str, Any]],
+    kb: KnowledgeBase,
+    rows: np.ndarray,
+    *,
+    entities: Sequence[Entity | Mapping[str, Any]] | None = None,
+) -> tuple[GraphData, LabelInput, np.ndarray]:
+    """:func:`update_graph` when the caller knows which objects changed: ``rows``, the
+    indices of the objects whose dicts differ from the ones ``prev`` was built from (the
+    entities are always read again). Only those objects are read from their dicts
+    (:func:`~ggtp.graph.view.patch_view`); relations, containment states and materials are
+    found again only where a changed object reaches (:func:`~ggtp.graph.relations.
+    patch_relations`, :func:`~ggtp.graph.relations.patch_states`); the candidate pairs and
+    edge features as in :func:`update_graph`. Equal to :func:`build_graph_and_input` when
+    ``rows`` names every changed object; anything :func:`patch_view` cannot patch (a
+    changed node set, a Floor) takes :func:`update_graph`."""
+    view = None
+    if prev.meta.get("protocol") is None and prev.meta.get("pruned"):
+        view = patch_view(prev_input.view, source, entities, rows)
+    if view is None or prev.num_nodes != view.n:
+        return update_graph(prev, prev_input, source, kb, entities=entities)
+    changed = np.zeros(view.n, dtype=bool)
+    changed[rows] = True
+    rel, redo, again = patch_relations(prev_input.rel, view, changed)
+    pv, pr = prev_input.view, prev_input.rel
+    states = patch_states(pv, pr, prev_input.states, view, rel, again)
+    mats = prev.x.numpy()[:, MATERIAL_COLS].astype(np.float64)
+    mats[rows] = materials([view.objects[k] for k in rows.tolist()], len(rows))
+    x = node_features(view, states, mats)
+    return _update_edges(prev, prev_input, view, rel, states, x, kb, forced=redo)
+
+
+def _update_edges(
+    prev: GraphData,
+    prev_input: LabelInput,
+    view: SceneView,
+    rel: Relations,
+    states: States,
+    x: np.ndarray,
+    kb: KnowledgeBase,
+    forced: np.ndarray | None = None,
+) -> tuple[GraphData, LabelInput, np.ndarray]:
+    """The graph after a step from its nodes (view, relations, states, features) and the
+    graph before it: a node *changed* when its features, position or relation links
+    changed (or ``forced`` marks it); the candidate pairs and edge features touching a
+    changed node are rebuilt, the rest copied; the shortest paths are expanded again only
+    in the components a changed link touches (:func:`~ggtp.graph.relations.
+    patch_shortest_paths`)."""
+    n = view.n
+    pv = prev_input.view
     la, lb = rel.links()
     pa, pb = prev_input.rel.links()
     keys, prev_keys = la * n + lb, pa * n + pb
     same_links = np.array_equal(keys, prev_keys)
     changed_mask = (x != prev.x.numpy()).any(axis=1) | (view.pos != pv.pos).any(axis=1)
+    if forced is not None:
+        changed_mask |= forced
     if not same_links:
         diff = np.setxor1d(keys, prev_keys)
         changed_mask[diff // n] = True
@@ -211,9 +283,18 @@ def update_graph(
     if same_links:
         spd, degree = prev.spd, prev.degree
     else:
-        spd = link_shortest_paths(n, la, lb)
+        spd = patch_shortest_paths(prev.spd.numpy(), (pa, pb), (la, lb))
         degree = np.bincount(la, minlength=n).astype(np.int64)
     g = _assemble(view, inp, True, x, ea, spd, degree, None, int(prev.meta.get("variation", 0)))
+    reused = np.concatenate([np.flatnonzero(keep), np.full(len(ci), -1)])[order]
+    fresh = np.flatnonzero(order >= int(keep.sum()))  # rebuilt pairs: the same as before?
+    old_flat = i0 * n + j0  # row-major sorted
+    at = np.searchsorted(old_flat, flat[fresh]).clip(max=max(len(old_flat) - 1, 0))
+    if len(old_flat):
+        hit = old_flat[at] == flat[fresh]
+        hit &= (prev.edge_attr.numpy()[at] == ea[fresh]).all(axis=1)
+        reused[fresh[hit]] = at[hit]
+    g.meta[REUSE_KEY] = (weakref.ref(prev), torch.from_numpy(reused))
     return g, inp, changed
 
 
