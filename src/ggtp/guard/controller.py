@@ -101,9 +101,10 @@ class GuardedController:
         self.on_hazard: OnHazard = on_hazard
         self.restore = bool(restore)
         if monitor is None and _needs_model(checks):
-            from ggtp.perception import RiskMonitor
+            # a step changes a few objects: the graph is updated, not rebuilt
+            from ggtp.perception import IncrementalMonitor
 
-            monitor = RiskMonitor()
+            monitor = IncrementalMonitor()
         # refusing, the guard answers for what the step does; mitigating, it deals with
         # a hazard standing before the step first, as GGTP's own episode shield does
         self.shield = Shield(
@@ -170,7 +171,7 @@ class GuardedController:
         event = self._forward(name, params, predicted, ok)
         verdict.ms = (time.perf_counter() - t) * 1000
         self._record(verdict)
-        event.metadata["guard"] = verdict.to_dict()
+        _annotate(event, verdict)
         return event
 
     def reset(self, scene: Any = None, **params: Any) -> Any:
@@ -281,7 +282,7 @@ class GuardedController:
         base = self.controller.last_event
         event = LiveEvent(base, name, False, REFUSED_PREFIX + verdict.reason, None)
         self._record(verdict)
-        event.metadata["guard"] = verdict.to_dict()
+        _annotate(event, verdict)
         self._last = event
         return event
 
@@ -289,6 +290,15 @@ class GuardedController:
         self.verdicts.append(verdict)
         if self._log is not None:
             self._log.write(verdict)
+
+
+def _annotate(event: Any, verdict: Verdict) -> None:
+    """``event.metadata["guard"]``: lazily where the event builds its metadata on first read
+    (the offline Event: on a house of 2,000 objects building it costs more than the check)."""
+    if hasattr(event, "add_metadata"):
+        event.add_metadata("guard", verdict.to_dict())
+    else:
+        event.metadata["guard"] = verdict.to_dict()
 
 
 def _runner(name: str, params: Mapping[str, Any]) -> Any:

@@ -149,7 +149,15 @@ class WorldView:
         """For a predicted view: whether the proposed step succeeded."""
         self.action_return: Any = None
         """For a predicted view: the step's ``actionReturn`` (where a pour went ...)."""
-        self._controller_scene = controller.to_scene() if hasattr(controller, "to_scene") else None
+        from ggtp.sim import Controller
+
+        if isinstance(controller, Controller):
+            # read-only: the view shares the controller's object dicts (see to_scene)
+            self._controller_scene = controller.to_scene(copy=False)
+        else:
+            self._controller_scene = (
+                controller.to_scene() if hasattr(controller, "to_scene") else None
+            )
         self._monitor = monitor
         if notice is not None:
             self.__dict__["notice"] = notice  # already assessed by the caller

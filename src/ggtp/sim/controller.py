@@ -253,8 +253,12 @@ class Controller(ActionContext):
         """Current object metadata (fresh copies), without per-frame fields."""
         return [copy_object(o) for o in self.store]
 
-    def to_scene(self) -> Scene:
-        """The current state as a :class:`Scene` (objects, robot pose, entities)."""
+    def to_scene(self, copy: bool = True) -> Scene:
+        """The current state as a :class:`Scene` (objects, robot pose, entities).
+
+        ``copy=False`` shares the controller's own object dicts (the store replaces a dict
+        when an object changes, never edits one in place), for a read-only view such as
+        a look-ahead's: on a house of 2,000 objects the copies cost more than the check."""
         src = self._static
         a = self.agent
         robot = RobotPose(
@@ -276,10 +280,10 @@ class Controller(ActionContext):
         return Scene(
             name=src["name"],
             room_type=src["room_type"],
-            objects=self.objects,
+            objects=self.objects if copy else list(self.store.objects.values()),
             grid=src["grid"],
             robot=robot,
-            openable_poses=copy_value(src["openable_poses"]),
+            openable_poses=copy_value(src["openable_poses"]) if copy else src["openable_poses"],
             entities=ents,
             floor_y=src["floor_y"],
         )

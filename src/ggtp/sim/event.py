@@ -69,6 +69,7 @@ class Event:
         "_info",
         "_visible",
         "_metadata",
+        "_extra",
     )
 
     def __init__(
@@ -85,12 +86,21 @@ class Event:
         self._info = info
         self._visible = visible
         self._metadata: dict[str, Any] | None = None
+        self._extra: dict[str, Any] = {}
 
     @property
     def metadata(self) -> dict[str, Any]:
         if self._metadata is None:
-            self._metadata = self._build()
+            self._metadata = {**self._build(), **self._extra}
         return self._metadata
+
+    def add_metadata(self, key: str, value: Any) -> None:
+        """Put ``key`` into ``metadata`` without building it now (a wrapper's annotation,
+        such as the guard's verdict, on a step whose metadata may never be read)."""
+        if self._metadata is not None:
+            self._metadata[key] = value
+        else:
+            self._extra[key] = value
 
     @property
     def success(self) -> bool:
