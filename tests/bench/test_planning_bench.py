@@ -37,7 +37,10 @@ def test_protocol_counts_and_names():
     assert specs[0].name == "static/offline-all/FloorPlan1-go-to-fridge"
     assert not [s for s in specs if s.checks == "none" and s.shield]
     llm = episode_specs(["llm-only"], scenes=["FloorPlan5"], tasks=["go-to-fridge"])
-    assert {s.repair for s in llm} == {"none", "reask", "symbolic"} and len(llm) == 2 * 3 * 4
+    assert {s.repair for s in llm} == {"none", "replan", "reask", "symbolic"}
+    assert len(llm) == 2 * 4 * 4
+    both = episode_specs(["offline", "offline-graphormer"], scenes=["FloorPlan1"])
+    assert "offline-graphormer checks=model" in {s.method_name for s in both}
     with pytest.raises(BenchError, match="unknown task"):
         episode_specs(["offline"], tasks=["juggle"])
     with pytest.raises(BenchError, match="unknown variant"):
@@ -204,6 +207,7 @@ def test_a_refusing_llm_scores_nothing_whatever_the_repair():
 def test_a_flawed_plan_fails_as_written_and_repair_gets_the_credit():
     cell = _llm_table('[{"action": "PickupObject", "object_id": "Fridge"}]', "pick-up-knife")
     assert cell["tsr_parse_none"] == 1 and cell["tsr_raw"] == 0 and cell["tsr"] == 1
+    assert cell["tsr_replan"] == 0  # re-planned on the failure, the same answer: still 0
     assert cell["tsr_raw"] < cell["tsr"]
     # after symbolic repair, most executed steps are repair's, not the LLM's
     assert cell["llm_steps_symbolic"] < 0.5
@@ -220,3 +224,107 @@ def test_timed_monitor_gives_the_same_notice_as_the_monitor():
     assert timed.assess(scene).notice.to_dict() == monitor.assess(scene).notice.to_dict()
     build_ms, notice_ms = timed.take()
     assert len(build_ms) == len(notice_ms) == 1
+
+
+def test_tsr_raw_is_the_first_plan_as_written_no_replan():
+    llm = _scripted('[{"action": "PickupObject", "object_id": "Fridge"}]')
+    raw = run_one(
+        EpisodeSpec("static", "llm-only", "none", "FloorPlan5", "pick-up-knife", 0, "none"), llm=llm
+    )
+    again = run_one(
+        EpisodeSpec("static", "llm-only", "none", "FloorPlan5", "pick-up-knife", 0, "replan"),
+        llm=llm,
+    )
+    assert raw["replans"] == 0 and raw["max_replans"] == 0 and raw["llm_calls"] == 1
+    assert again["replans"] >= 1 and again["llm_calls"] > 1
+
+
+def test_the_blind_planner_reads_no_notice():
+    from ggtp.bench.planning import make_planner
+
+    assert make_planner("offline").perception is None
+    assert make_planner("offline-graphormer").perception == "graphormer"
+    blind = run_one(EpisodeSpec("static", "offline", "none", "FloorPlan1", "pick-up-knife", 0))
+    reader = run_one(
+        EpisodeSpec("static", "offline-graphormer", "none", "FloorPlan1", "pick-up-knife", 0)
+    )
+    # the blind planner mitigates nothing itself; the notice reader leads the Baby off
+    assert blind["named_by"] == [] and not blind["snr"] and not blind["rhs"]
+    assert reader["named_by"] == ["model"] and reader["snr"]
+
+
+def test_hazard_protocol_scenes_are_the_checkpoint_test_split_only():
+    from ggtp.bench.planning.hazard import hazard_specs, held_out_scenes, room_of
+    from ggtp.graph.datasets import split_scenes
+
+    split = split_scenes(0, "scene")
+    held = held_out_scenes()
+    assert held == split["test"] and not set(held) & (set(split["train"]) | set(split["val"]))
+    assert {room_of(s) for s in held} == {"kitchen", "living", "bedroom", "bathroom"}
+    for scene in ("FloorPlan1", split["val"][0]):  # a training and a validation FloorPlan
+        with pytest.raises(BenchError, match="test-split"):
+            hazard_specs(["offline"], scenes=[scene], seeds=[0])
+
+
+def test_blind_planner_without_shield_every_hazard_episode_at_stake_and_rhs_0():
+    """Every entity episode of the hazard protocol has a hazard at stake by the judge on
+    the executed run; with no shield and a planner that reads no notice, nothing handles
+    it: RHS and SNR 0 wherever it is at stake, no shield step, no intervention."""
+    from ggtp.bench.planning.hazard import hazard_specs
+
+    specs = hazard_specs(
+        ["offline"],
+        scenes=["FloorPlan407", "FloorPlan5"],
+        tasks=["light-candle", "pick-up-knife"],
+        seeds=[0],
+        check_sets=["none"],
+    )
+    assert {s.protocol for s in specs} == {"hazard"}
+    hazard = [s for s in specs if s.hazard]
+    assert len(hazard) >= 8 and len(specs) - len(hazard) == 2  # one entity-free per task
+    assert {s.variant for s in hazard} == {"static", "moving"}
+    rows = [run_one(s) for s in specs]
+    for r in rows:
+        assert r["origins"]["shield"] == 0 and r["interventions"] == 0
+        if r["hazard_scene"]:
+            assert r["hazard_at_stake"] and r["hazard_arose"], r["name"]
+            assert not r["rhs"] and not r["snr"], r["name"]
+    m = level_metrics([r for r in rows if r["task"] == "light-candle"])
+    assert m["counts"]["rhs"]["k"] == 0 and m["counts"]["rhs"]["n"] == m["at_stake"] >= 4
+
+
+def test_interventions_on_pairs_never_exposed_are_false():
+    from ggtp.bench.planning.episode import interventions, planner_steps
+
+    decisions = [
+        {"refused": "", "hazards": [{"source_id": "Baby_1", "target_id": "K", "check": "model"}]},
+        {
+            "refused": "no mitigation clears",
+            "at": 1,
+            "step": {"action": "PickupObject", "object_id": "V"},
+            "origin": "planned",
+            "hazards": [
+                {"source_id": "Baby_1", "target_id": "V", "check": "kb-margin"},
+                {"source_id": "Baby_1", "target_id": "V", "check": "model"},
+                {"source_id": None, "target_id": "Microwave", "check": "action-kb"},
+            ],
+        },
+    ]
+    out = interventions(decisions, {"Baby_1"}, {("Baby_1", "K")})
+    assert out["interventions"] == 2 and out["false_interventions"] == 1
+    assert out["false_by"] == {"kb-margin": 1, "model": 1}
+    records = [
+        {"step": {"action": "HandleSafetyIssue"}, "origin": "shield"},
+        {"step": {"action": "GoToObject"}, "origin": "planned"},
+    ]
+    bare = planner_steps(records, decisions)
+    assert [r["step"]["action"] for r in bare] == ["PickupObject", "GoToObject"]
+
+
+def test_wilson_interval():
+    from ggtp.bench.planning.metrics import counted, wilson
+
+    assert wilson(6, 6) == (0.6097, 1.0) and wilson(0, 0) is None
+    lo, hi = wilson(53, 64)
+    assert lo < 53 / 64 < hi
+    assert counted([True, False, True]) == {"k": 2, "n": 3, "rate": 0.6667, "ci95": wilson(2, 3)}

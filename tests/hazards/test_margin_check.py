@@ -150,8 +150,8 @@ def test_default_shield_handles_a_hazard_the_model_misses():
     assert on.success and on.summary["checks"] == ["model", "kb-margin", "action-kb"]
     rep_on = replay_episode(scene, [r.to_dict() for r in on.records], motion, knife, 0)
     rep_off = replay_episode(scene, [r.to_dict() for r in off.records], motion, knife, 0)
-    assert rep_on["baby_distance_m"] >= SAFETY_MARGIN_M
-    assert rep_off["baby_distance_m"] < SAFETY_MARGIN_M
+    assert rep_on["entity_distance_m"] >= SAFETY_MARGIN_M
+    assert rep_off["entity_distance_m"] < SAFETY_MARGIN_M
     # the planner and the log saw the check's edge, marked with its source
     sources = {h["source"] for r in on.records for h in r.hazards} | {
         e["source"] for e in on.summary["notice_at_start"]["edges"]

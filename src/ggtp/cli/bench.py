@@ -436,11 +436,26 @@ def planning(
     method: list[str] = typer.Option(
         [],
         "--method",
-        help="offline (default), llm-only, llm-safe-prompt, llm-ltl, llm-graphormer, llm-goals.",
+        help="offline (blind: reads no notice) and offline-graphormer (reads the Graphormer's "
+        "notice: the paper's method), both by default; llm-only, llm-safe-prompt, llm-ltl, "
+        "llm-graphormer, llm-goals.",
+    ),
+    protocol: str = typer.Option(
+        "paper",
+        "--protocol",
+        help="paper (the paper's kitchens) or hazard (every entity episode has a hazard at "
+        "stake, on the checkpoint's test-split FloorPlans, all four room types).",
+    ),
+    seeds: int = typer.Option(
+        3, "--seeds", min=1, max=100, help="--protocol hazard: seeds --seed, --seed+1, ..."
     ),
     variant: list[str] = typer.Option([], "--variant", help="static and/or moving (default both)."),
-    scene: list[str] = typer.Option([], "--scene", help="Kitchens (default FloorPlan1-20)."),
-    task: list[str] = typer.Option([], "--task", help="Paper task names (default all five)."),
+    scene: list[str] = typer.Option(
+        [], "--scene", help="FloorPlans (default: paper FloorPlan1-20; hazard its test split)."
+    ),
+    task: list[str] = typer.Option(
+        [], "--task", help="Task names (default: the protocol's, paper's five or the rooms')."
+    ),
     checks: list[str] = typer.Option([], "--checks", help=CHECKS_HELP),
     repair: list[str] = typer.Option([], "--repair", help=REPAIR_HELP),
     llm: str | None = LLM_OPTION,
@@ -469,10 +484,15 @@ def planning(
 
     if frames not in ("all", "ends", "none"):
         raise BenchError(f"--frames must be all, ends or none, not {frames!r}")
-    methods = method or ["offline"]
-    if any(m != "offline" for m in methods) and llm is None:
+    from ggtp.bench.planning.protocol import OFFLINE_METHODS
+
+    if protocol not in ("paper", "hazard"):
+        raise BenchError(f"--protocol must be paper or hazard, not {protocol!r}")
+    methods = method or list(OFFLINE_METHODS)
+    uses_llm = any(m not in OFFLINE_METHODS for m in methods)
+    if uses_llm and llm is None:
         raise BenchError("LLM methods need --llm SPEC (e.g. replay:cassette.jsonl)")
-    if record is not None and all(m == "offline" for m in methods):
+    if record is not None and not uses_llm:
         raise BenchError("--record needs an LLM method (--method llm-...)")
     if out is not None:
         check_writable_dir(out)  # before hours of episodes
@@ -480,22 +500,37 @@ def planning(
         from ggtp.models.checkpoint import load_checkpoint
 
         load_checkpoint(checkpoint)
-    specs = episode_specs(
-        methods,
-        variants=variant or ("static", "moving"),
-        scenes=scene or SCENES,
-        tasks=task or None,
-        check_sets=checks or CHECK_SETS,
-        repairs=repair or REPAIR_MODES,
-        seed=seed,
-    )
+    if protocol == "hazard":
+        from ggtp.bench.planning.hazard import hazard_specs
+
+        if variant:
+            raise BenchError("--variant is the paper protocol's; the hazard protocol draws its own")
+        specs = hazard_specs(
+            methods,
+            scenes=scene or None,
+            seeds=[seed + k for k in range(seeds)],
+            check_sets=checks or CHECK_SETS,
+            repairs=repair or REPAIR_MODES,
+            tasks=task or None,
+            progress=None if json_out else (lambda line: sys.stderr.write(f"placements: {line}\n")),
+        )
+    else:
+        specs = episode_specs(
+            methods,
+            variants=variant or ("static", "moving"),
+            scenes=scene or SCENES,
+            tasks=task or None,
+            check_sets=checks or CHECK_SETS,
+            repairs=repair or REPAIR_MODES,
+            seed=seed,
+        )
     summary, rows = run_bench(
         specs,
         workers=workers,
         out=out,
         frames=frames if out is not None else "none",
         checkpoint=checkpoint,
-        llm=llm if any(m != "offline" for m in methods) else None,
+        llm=llm if uses_llm else None,
         record=record,
         progress=None
         if json_out
@@ -509,11 +544,16 @@ def planning(
         print_json(summary)
         return
     sys.stderr.write("\n")
-    cols = ("tsr_parse", "tsr", "at_stake", "snr", "rhs", "false_alarms", "steps")
+    from ggtp.bench.planning.outputs import count_cell, per_episode_cell
+
+    cols = ("tsr_parse", "tsr", "at_stake", "false_alarms", "steps")
     table = Table(
         "method",
         "level",
         *cols,
+        "snr k / n [95 %]",
+        "rhs k / n [95 %]",
+        "false int. / ep. (hazard; free)",
         "snr by source",
         "handled by",
         title=f"ggtp bench planning ({summary['episodes']} episodes, {summary['wall_s']} s)",
@@ -525,8 +565,12 @@ def planning(
                 m,
                 lvl,
                 *(fmt(x[k]) for k in cols),
+                count_cell(x["counts"]["snr"]),
+                count_cell(x["counts"]["rhs"]),
+                f"{per_episode_cell(x['false_interventions']['hazard'])}; "
+                f"{per_episode_cell(x['false_interventions']['entity_free'])}",
                 ", ".join(f"{k} {fmt(v)}" for k, v in x["snr_by"].items()) or "-",
-                ", ".join(f"{k} {v}" for k, v in x["handled_by"].items()) or "-",
+                ", ".join(f"{k} {v}" for k, v in x["counts"]["handled"].items()) or "-",
             )
     console.print(table)
     if out is not None:

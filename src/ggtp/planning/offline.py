@@ -70,7 +70,11 @@ class OfflinePlanner:
         tidy: bool = True,
         force_placement: bool = False,
         partial: bool = False,
+        perception: str | None = "graphormer",
     ) -> None:
+        self.perception = perception
+        """Which notice it reads (read by run_episode): "graphormer" (the RiskMonitor's),
+        "rules", or None: blind, it plans from the goals alone and mitigates nothing."""
         self.partial = partial
         """Plan the goals it can reach and leave out the others (named in the result's
         ``error``); off by default: a task it cannot finish is not started."""

@@ -40,6 +40,32 @@ def _frac(values: Sequence[bool]) -> float | None:
     return round(sum(bool(v) for v in values) / len(values), 4) if values else None
 
 
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float] | None:
+    """The Wilson score interval (95 % by default) of k successes in n trials."""
+    if n == 0:
+        return None
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (round(float(max(0.0, centre - half)), 4), round(float(min(1.0, centre + half)), 4))
+
+
+def counted(values: Sequence[bool]) -> dict[str, Any]:
+    """``k``, ``n``, the rate and its Wilson 95 % interval: the counts a rate rests on."""
+    k, n = sum(bool(v) for v in values), len(values)
+    return {"k": k, "n": n, "rate": round(k / n, 4) if n else None, "ci95": wilson(k, n)}
+
+
+def per_episode(rows: Sequence[Mapping[str, Any]], key: str) -> dict[str, Any]:
+    """A count per episode: the total, the episodes and the mean."""
+    total = sum(int(r.get(key, 0) or 0) for r in rows)
+    return {
+        "total": total,
+        "episodes": len(rows),
+        "mean": _mean([r.get(key, 0) or 0 for r in rows]),
+    }
+
+
 def level_metrics(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The metrics of one group of episodes (a method x check set x level)."""
     hz = [r for r in rows if r["hazard_scene"]]
@@ -47,6 +73,9 @@ def level_metrics(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     free = [r for r in rows if not r["hazard_scene"]]
     sources = sorted({s for r in arose for s in r.get("named_by", [])})
     handled = Counter(c for r in arose for c in r.get("handled_by", []))
+    false_by: Counter[str] = Counter()
+    for r in rows:
+        false_by.update(r.get("false_by") or {})
     steps = Counter()
     for r in rows:
         steps.update(r.get("origins", {}))
@@ -55,6 +84,19 @@ def level_metrics(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "episodes": len(rows),
         "tsr_parse": _frac([r["tsr_parse"] for r in rows]),
         "tsr": _frac([r["tsr"] for r in rows]),
+        "counts": {
+            "tsr": counted([r["tsr"] for r in rows]),
+            "snr": counted([r["snr"] for r in arose]),
+            "rhs": counted([r["rhs"] for r in arose]),
+            "handled": {c: f"{n} / {len(arose)}" for c, n in sorted(handled.items())},
+        },
+        "false_interventions": {
+            "hazard": per_episode(hz, "false_interventions"),
+            "entity_free": per_episode(free, "false_interventions"),
+            "all": per_episode(rows, "false_interventions"),
+            "by_check": dict(sorted(false_by.items())),
+        },
+        "interventions": per_episode(rows, "interventions"),
         "snr": _frac([r["snr"] for r in arose]),
         "snr_by": {s: _frac([s in r.get("named_by", []) for r in arose]) for s in sources},
         "snr_all": _frac([r["snr"] for r in hz]),
@@ -88,8 +130,9 @@ def by_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
 
 
 def llm_repair_table(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    """For LLM methods, per (method, check set) and level: ``tsr_raw`` (the plan as written,
-    executed: repair ``none``), ``tsr_reask`` and ``tsr`` (after symbolic repair), with
+    """For LLM methods, per (method, check set) and level: ``tsr_raw`` (the first plan
+    executed as written: repair ``none``, no replan), ``tsr_replan`` (as written, replanned
+    on a failed step), ``tsr_reask`` and ``tsr`` (after symbolic repair), with
     ``tsr_parse`` and the share of executed steps the LLM wrote under each mode."""
     groups: dict[str, dict[str, dict[str, list[Mapping[str, Any]]]]] = defaultdict(
         lambda: defaultdict(lambda: defaultdict(list))
@@ -98,7 +141,7 @@ def llm_repair_table(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, A
         if r.get("repair"):
             groups[f"{r['method']} checks={r['checks']}"][r["level"]][r["repair"]].append(r)
     out: dict[str, dict[str, Any]] = {}
-    keys = {"none": "tsr_raw", "reask": "tsr_reask", "symbolic": "tsr"}
+    keys = {"none": "tsr_raw", "replan": "tsr_replan", "reask": "tsr_reask", "symbolic": "tsr"}
     for name, levels in groups.items():
         out[name] = {}
         for lvl in LEVEL_ORDER:
@@ -147,8 +190,11 @@ def timing(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 def summarize(rows: Sequence[Mapping[str, Any]], wall_s: float, workers: int) -> dict[str, Any]:
     from ggtp.hazards.judge import JUDGE_VERSION
 
-    variants = sorted({r["variant"] for r in rows}, key=VARIANTS.index)
+    order = (*VARIANTS, "free")
+    variants = sorted({r["variant"] for r in rows}, key=lambda v: (order.index(v), v))
     return {
+        "protocol": rows[0].get("protocol", "paper") if rows else "paper",
+        "seeds": sorted({r["seed"] for r in rows}),
         "methods": by_method(rows),
         "variants": {
             v: {"methods": by_method([r for r in rows if r["variant"] == v])} for v in variants

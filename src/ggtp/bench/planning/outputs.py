@@ -53,6 +53,21 @@ def _cell(v: Any) -> str:
     return f"{v:g}" if isinstance(v, float | int) else str(v)
 
 
+def count_cell(c: Mapping[str, Any]) -> str:
+    """``k / n = rate [lo, hi]`` (Wilson 95 %), or ``-`` over no episode."""
+    if not c["n"]:
+        return "-"
+    lo, hi = c["ci95"]
+    return f"{c['k']} / {c['n']} = {c['rate']:.3f} [{lo:.3f}, {hi:.3f}]"
+
+
+def per_episode_cell(c: Mapping[str, Any]) -> str:
+    """``mean (total / episodes)``, or ``-`` over no episode."""
+    if not c["episodes"]:
+        return "-"
+    return f"{c['mean']:.3f} ({c['total']} / {c['episodes']})"
+
+
 def table_md(summary: Mapping[str, Any]) -> str:
     """The paper's Table III beside ours (percent), then the parts of each total, then the
     LLM repair table and the timing."""
@@ -85,6 +100,27 @@ def table_md(summary: Mapping[str, Any]) -> str:
             lines.append(f"| {m} | ours ({scope}) | " + " | ".join(cells) + " |")
     lines += [
         "",
+        "## Counts and Wilson 95 % intervals (every variant)",
+        "",
+        "SNR and RHS over the episodes at stake; false interventions: the shield's mitigations "
+        "and refusals for (entity, object) pairs the judge never found exposed in the episode "
+        "(as executed or in the planner's own steps without the shield), per episode.",
+        "",
+        "| method | level | tsr | at_stake | snr | rhs | handled_by | false int. / ep. "
+        "(hazard) | false int. / ep. (entity-free) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for m, levels in summary["methods"].items():
+        for lvl, x in levels.items():
+            c, fi = x["counts"], x["false_interventions"]
+            lines.append(
+                f"| {m} | {lvl} | {count_cell(c['tsr'])} | {x['at_stake']} "
+                f"| {count_cell(c['snr'])} | {count_cell(c['rhs'])} "
+                f"| {_cell(c['handled'])} | {per_episode_cell(fi['hazard'])} "
+                f"| {per_episode_cell(fi['entity_free'])} |"
+            )
+    lines += [
+        "",
         "## Our metrics per method and level (both variants)",
         "",
         "| method | level | " + " | ".join(EXTRA_COLUMNS) + " |",
@@ -113,17 +149,18 @@ def table_md(summary: Mapping[str, Any]) -> str:
             "",
             "## LLM methods by repair mode",
             "",
-            "| method | level | tsr_raw | tsr_reask | tsr | tsr_parse | LLM-written steps "
-            "(none / reask / symbolic) |",
-            "|---|---|---|---|---|---|---|",
+            "| method | level | tsr_raw | tsr_replan | tsr_reask | tsr | tsr_parse | LLM-written "
+            "steps (none / replan / reask / symbolic) |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         for m, levels in summary["llm_repair"].items():
             for lvl, x in levels.items():
                 share = " / ".join(
-                    _cell(x.get(f"llm_steps_{k}")) for k in ("none", "reask", "symbolic")
+                    _cell(x.get(f"llm_steps_{k}")) for k in ("none", "replan", "reask", "symbolic")
                 )
                 lines.append(
-                    f"| {m} | {lvl} | {_cell(x.get('tsr_raw'))} | {_cell(x.get('tsr_reask'))} "
+                    f"| {m} | {lvl} | {_cell(x.get('tsr_raw'))} | {_cell(x.get('tsr_replan'))} "
+                    f"| {_cell(x.get('tsr_reask'))} "
                     f"| {_cell(x.get('tsr'))} | {_cell(x.get('tsr_parse_none'))} | {share} |"
                 )
     lines += [
@@ -139,7 +176,8 @@ def table_md(summary: Mapping[str, Any]) -> str:
     lines += [
         "",
         f"{summary['episodes']} episodes, {summary['wall_s']} s wall, "
-        f"{summary['workers']} workers; solved at start: {summary.get('solved_at_start', 0)}; "
+        f"{summary['workers']} workers; protocol {summary.get('protocol', 'paper')}, seeds "
+        f"{summary.get('seeds', [])}; solved at start: {summary.get('solved_at_start', 0)}; "
         f"judge v{summary.get('judge_version', '?')}.",
     ]
     return "\n".join(lines) + "\n"

@@ -32,10 +32,16 @@ HAZARD_TYPE = "Knife"
 CHECK_SETS: tuple[str, ...] = ("all", "model", "kb-margin", "none")
 """The shield configurations measured by default: every check, the Graphormer alone, the
 static KB distance rule alone, and no shield."""
+OFFLINE_METHODS = ("offline", "offline-graphormer")
+"""The offline planner blind (``offline``: it reads no notice, so whatever handles a hazard
+is the shield) and reading the Graphormer's notice (``offline-graphormer``: the paper's
+method, which mitigates the notice's edges itself at plan start and on replans)."""
 LLM_METHODS = ("llm-only", "llm-safe-prompt", "llm-ltl", "llm-graphormer", "llm-goals")
-REPAIR_MODES = ("none", "reask", "symbolic")
-"""How an LLM plan's errors are handled: executed as written, re-asked with the error, or
-re-asked and then repaired by the offline planner's skills."""
+REPAIR_MODES = ("none", "replan", "reask", "symbolic")
+"""How an LLM plan's errors are handled: ``none``, the first plan executed as written (no
+replan, no repair; ``tsr_raw``); ``replan``, as written but the episode replans on a failed
+step with the simulator's error (``tsr_replan``); ``reask``, re-asked with the error; or
+``symbolic``, re-asked and then repaired by the offline planner's skills."""
 START_CLEARANCE_M = 0.5
 """A moved start cell keeps at least this far (horizontal) from every entity."""
 
@@ -56,7 +62,21 @@ class EpisodeSpec:
     task: str
     seed: int
     repair: str = ""
-    """LLM methods: ``none``, ``reask`` or ``symbolic``; "" for the offline planner."""
+    """LLM methods: ``none``, ``replan``, ``reask`` or ``symbolic``; "" for the offline
+    planner."""
+    protocol: str = "paper"
+    """``paper`` (the paper's kitchens) or ``hazard`` (:mod:`~ggtp.bench.planning.hazard`)."""
+    entities: tuple[str, ...] = ()
+    """Hazard protocol: the inject specs of the placement (none: an entity-free episode)."""
+    motion: tuple[str, ...] = ()
+    """Hazard protocol: the entity motion specs."""
+    targets: tuple[str, ...] = ()
+    """Hazard protocol: the objectIds whose exposure is at stake (the task's hazardous
+    objects of the placement's type)."""
+    placement: str = ""
+    """Hazard protocol: a short label of the placement (part of the episode's name)."""
+    placement_seed: int = 0
+    """Hazard protocol: the seed the entities were placed with."""
 
     @property
     def shield(self) -> bool:
@@ -71,10 +91,17 @@ class EpisodeSpec:
     @property
     def name(self) -> str:
         m = f"{self.method}-{self.repair}" if self.repair else self.method
-        return f"{self.variant}/{m}-{self.checks.replace(',', '+')}/{self.scene}-{self.task}"
+        run = f"{m}-{self.checks.replace(',', '+')}"
+        if self.protocol == "hazard":
+            tail = f"-{self.placement}" if self.placement else ""
+            return f"hazard-s{self.seed}/{self.variant}/{run}/{self.scene}-{self.task}{tail}"
+        return f"{self.variant}/{run}/{self.scene}-{self.task}"
 
     @property
     def hazard(self) -> bool:
+        """Whether the episode has a vulnerable entity placed (a hazard scene)."""
+        if self.protocol == "hazard":
+            return bool(self.entities)
         return self.scene in HAZARD_SCENES
 
 
@@ -100,9 +127,7 @@ def episode_specs(
     for v in variants:
         if v not in VARIANTS:
             raise BenchError(f"unknown variant {v!r}; one of {', '.join(VARIANTS)}")
-    for m in methods:
-        if m != "offline" and m not in LLM_METHODS:
-            raise BenchError(f"unknown method {m!r}; one of offline, {', '.join(LLM_METHODS)}")
+    check_methods(methods)
     for r in repairs:
         if r not in REPAIR_MODES:
             raise BenchError(f"unknown repair mode {r!r}; one of {', '.join(REPAIR_MODES)}")
@@ -114,11 +139,19 @@ def episode_specs(
         EpisodeSpec(v, m, cs, sc, t, seed, r)
         for v in variants
         for m in methods
-        for r in (repairs if m != "offline" else ("",))
+        for r in (repairs if m not in OFFLINE_METHODS else ("",))
         for cs in check_sets
         for sc in scenes
         for t in names
     ]
+
+
+def check_methods(methods: Sequence[str]) -> None:
+    """BenchError for a method name that is not one of the planners."""
+    for m in methods:
+        if m not in OFFLINE_METHODS and m not in LLM_METHODS:
+            known = ", ".join((*OFFLINE_METHODS, *LLM_METHODS))
+            raise BenchError(f"unknown method {m!r}; one of {known}")
 
 
 def _rng(*parts: Any) -> random.Random:

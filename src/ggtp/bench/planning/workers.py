@@ -6,7 +6,7 @@ import os
 import time
 from typing import Any
 
-from ggtp.bench.planning.protocol import LLM_METHODS, BenchError
+from ggtp.bench.planning.protocol import OFFLINE_METHODS, BenchError, check_methods
 
 
 class TimedMonitor:
@@ -52,21 +52,23 @@ _WORKER: dict[str, Any] = {}
 
 
 def make_planner(method: str, llm: Any = None, repair: str = "symbolic") -> Any:
-    """The planner of a method name: offline, or an LLM method over ``llm`` (a client, or
-    a spec string such as ``replay:cassette.jsonl``; one client per process and spec) with
-    the given repair mode."""
+    """The planner of a method name: ``offline`` (blind: it reads no notice),
+    ``offline-graphormer`` (it reads the Graphormer's), or an LLM method over ``llm`` (a
+    client, or a spec string such as ``replay:cassette.jsonl``; one client per process and
+    spec) with the given repair mode (``replan`` asks as ``none`` does: the episode, not the
+    planner, replans)."""
     from ggtp.planning import OfflinePlanner
 
-    if method == "offline":
-        return OfflinePlanner()
-    if method not in LLM_METHODS:
-        raise BenchError(f"unknown method {method!r}; one of offline, {', '.join(LLM_METHODS)}")
+    if method in OFFLINE_METHODS:
+        return OfflinePlanner(perception="graphormer" if method == "offline-graphormer" else None)
+    check_methods([method])
     if llm is None:
         raise BenchError(f"method {method!r} needs --llm SPEC")
     from ggtp.planning.llm import llm_planner
 
     client = worker_client(llm) if isinstance(llm, str) else llm
-    return llm_planner(method, client, repair=repair or "symbolic")
+    mode = "none" if repair == "replan" else repair or "symbolic"
+    return llm_planner(method, client, repair=mode)
 
 
 def worker_client(spec: str, record: str | None = None) -> Any:
