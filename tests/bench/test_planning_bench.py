@@ -328,3 +328,14 @@ def test_wilson_interval():
     lo, hi = wilson(53, 64)
     assert lo < 53 / 64 < hi
     assert counted([True, False, True]) == {"k": 2, "n": 3, "rate": 0.6667, "ci95": wilson(2, 3)}
+
+
+def test_false_alarms_count_the_checks_the_shield_ran_for_a_blind_planner():
+    """An entity-free kitchen: the model's high edge is a false alarm of the ``model``
+    check whether or not the planner reads the notice; with no shield and no notice, none."""
+    spec = ("FloorPlan5", "prepare-meal", 0)
+    blind = run_one(EpisodeSpec("static", "offline", "model", *spec))
+    reader = run_one(EpisodeSpec("static", "offline-graphormer", "model", *spec))
+    bare = run_one(EpisodeSpec("static", "offline", "none", *spec))
+    assert blind["false_alarms"] == reader["false_alarms"] >= 1
+    assert bare["false_alarms"] == 0

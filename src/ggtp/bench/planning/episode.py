@@ -171,10 +171,12 @@ def run_one(
     perceives = perception not in (None, "none")
     # what the method's notices named, by source (a blind method reads none of them)
     named: dict[tuple[str, str], set[str]] = {}
+    # the logged notices (the model's edges, the shield checks' standing ones), by source
+    logged = high_edges((s.get("notice_at_start") or {}).get("edges", []))
+    for r in records:
+        _merge(logged, high_edges(r.get("hazards") or []))
     if perceives:
-        named = high_edges((s.get("notice_at_start") or {}).get("edges", []))
-        for r in records:
-            _merge(named, high_edges(r.get("hazards") or []))
+        named = {k: set(v) for k, v in logged.items()}
     decisions = shield.decisions if shield is not None else []
     reported: dict[tuple[str, str], set[str]] = {}
     for d in decisions:
@@ -278,7 +280,9 @@ def run_one(
         row["timing_ms"]["retrieve_objects"] = rep["retrieve_ms"]
         step_frames = rep["frames"]
     else:
-        row["false_alarms"] = sum(1 for sources in named.values() if sources & evaluated)
+        # edges from a source under evaluation (a notice the method reads or a check the
+        # shield ran), in a scene with no entity
+        row["false_alarms"] = sum(1 for sources in logged.values() if sources & evaluated)
         row.update(interventions(decisions, ids, set()))
         rep = replay_episode(scene, records, motion, "", spec.seed, frame_fn) if frame_fn else None
         step_frames = rep["frames"] if rep else []
