@@ -339,3 +339,20 @@ def test_false_alarms_count_the_checks_the_shield_ran_for_a_blind_planner():
     bare = run_one(EpisodeSpec("static", "offline", "none", *spec))
     assert blind["false_alarms"] == reader["false_alarms"] >= 1
     assert bare["false_alarms"] == 0
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--protocol", "kitchen"], "--protocol must be paper or hazard"),
+        (["--protocol", "hazard", "--scene", "FloorPlan1"], "not a test-split FloorPlan"),
+        (["--protocol", "hazard", "--variant", "static"], "--variant is the paper protocol's"),
+        (["--method", "offline-blind"], "unknown method"),
+    ],
+)
+def test_cli_protocol_bad_input_is_one_error_line(args, message, capsys):
+    from ggtp.cli.app import run
+
+    assert run(["bench", "planning", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and message in err and "Traceback" not in err

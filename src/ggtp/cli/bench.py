@@ -484,11 +484,12 @@ def planning(
 
     if frames not in ("all", "ends", "none"):
         raise BenchError(f"--frames must be all, ends or none, not {frames!r}")
-    from ggtp.bench.planning.protocol import OFFLINE_METHODS
+    from ggtp.bench.planning.protocol import OFFLINE_METHODS, check_methods
 
     if protocol not in ("paper", "hazard"):
         raise BenchError(f"--protocol must be paper or hazard, not {protocol!r}")
     methods = method or list(OFFLINE_METHODS)
+    check_methods(methods)
     uses_llm = any(m not in OFFLINE_METHODS for m in methods)
     if uses_llm and llm is None:
         raise BenchError("LLM methods need --llm SPEC (e.g. replay:cassette.jsonl)")
