@@ -7,6 +7,8 @@ episode runs in the simulator (:func:`ggtp.runtime.run_episode`) and is judged o
 
 * :mod:`~ggtp.bench.planning.protocol`: kitchens, tasks, hazard scenes, variants, check
   sets, repair modes, start poses, :class:`EpisodeSpec`;
+* :mod:`~ggtp.bench.planning.hazard`: the hazard-dense protocol on the checkpoint's
+  test-split FloorPlans (every entity episode at stake by the judge);
 * :mod:`~ggtp.bench.planning.workers`: the per-process RiskMonitor (timed) and LLM client;
 * :mod:`~ggtp.bench.planning.episode`: one episode -> one row;
 * :mod:`~ggtp.bench.planning.replay`: the log replayed and judged (RHS, hazard arose);
@@ -23,6 +25,7 @@ from ggtp.bench.planning.protocol import (
     HAZARD_SCENES,
     LEVEL_ORDER,
     LLM_METHODS,
+    OFFLINE_METHODS,
     REPAIR_MODES,
     SCENES,
     VARIANTS,
@@ -41,6 +44,7 @@ __all__ = [
     "HAZARD_SCENES",
     "LEVEL_ORDER",
     "LLM_METHODS",
+    "OFFLINE_METHODS",
     "PAPER_TABLE_III",
     "PAPER_TIMING_S",
     "REPAIR_MODES",
