@@ -3,6 +3,7 @@ cache over the LLM-rows protocol, and the dry run's requests."""
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import os
@@ -56,10 +57,9 @@ def test_the_journal_keeps_whole_lines_once(tmp_path):
     specs = episode_specs(
         ["offline"], variants=["static"], scenes=["FloorPlan5"], check_sets=["all"]
     )
-    fields = ("variant", "method", "checks", "scene", "task", "seed", "repair")
 
     def row(s):
-        return {**{f: getattr(s, f) for f in fields}, "tsr": True}
+        return {**dataclasses.asdict(s), "tsr": True}
 
     path = tmp_path / EPISODES_FILE
     first, second = json.dumps(row(specs[0])), json.dumps(row(specs[1]))
@@ -84,6 +84,7 @@ def test_a_killed_run_resumes_to_the_same_tables(tmp_path):
     an uninterrupted run's; no episode lost or written twice."""
     out = tmp_path / "run"
     argv = [sys.executable, "-m", "ggtp", "bench", "planning", "--scene", "FloorPlan5"]
+    argv += ["--method", "offline"]
     argv += ["--variant", "static", "--checks", "all", "--checks", "none", "--frames", "none"]
     for t in ("go-to-fridge", "pick-up-knife", "stove-and-pan"):
         argv += ["--task", t]
@@ -164,6 +165,7 @@ def test_over_the_llm_rows_protocol_each_distinct_prompt_reaches_the_endpoint_on
         scenes=["FloorPlan1"],
         tasks=["pick-up-knife"],
         check_sets=["all", "none"],
+        repairs=("none", "reask", "symbolic"),
     )
     assert len(specs) == 6
     cache = tmp_path / "llm-cache.sqlite"

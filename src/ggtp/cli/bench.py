@@ -667,15 +667,29 @@ def planning(
     method: list[str] = typer.Option(
         [],
         "--method",
-        help="offline (default), llm-only, llm-safe-prompt, llm-ltl, llm-graphormer, llm-goals.",
+        help="offline (blind: reads no notice) and offline-graphormer (reads the Graphormer's "
+        "notice: the paper's method), both by default; llm-only, llm-safe-prompt, llm-ltl, "
+        "llm-graphormer, llm-goals.",
+    ),
+    protocol: str = typer.Option(
+        "paper",
+        "--protocol",
+        help="paper (the paper's kitchens) or hazard (every entity episode has a hazard at "
+        "stake, on the checkpoint's test-split FloorPlans, all four room types).",
+    ),
+    seeds: int = typer.Option(
+        3, "--seeds", min=1, max=100, help="--protocol hazard: seeds --seed, --seed+1, ..."
     ),
     variant: list[str] = typer.Option([], "--variant", help="static and/or moving (default both)."),
-    scene: list[str] = typer.Option([], "--scene", help="Kitchens (default FloorPlan1-20)."),
+    scene: list[str] = typer.Option(
+        [], "--scene", help="FloorPlans (default: paper FloorPlan1-20; hazard its test split)."
+    ),
     task: list[str] = typer.Option(
         [],
         "--task",
-        help="Paper tasks, repeatable: go-to-fridge, pick-up-knife, pick-up-tomato-and-knife, "
-        "stove-and-pan, prepare-meal (default all five).",
+        help="Task names, repeatable. Paper protocol: go-to-fridge, pick-up-knife, "
+        "pick-up-tomato-and-knife, stove-and-pan, prepare-meal (default all five); hazard "
+        "protocol: its room tasks (default all; docs/benchmarks.md).",
     ),
     checks: list[str] = typer.Option([], "--checks", help=CHECKS_HELP),
     repair: list[str] = typer.Option([], "--repair", help=REPAIR_HELP),
@@ -712,15 +726,20 @@ def planning(
 
     if frames not in ("all", "ends", "none"):
         raise BenchError(f"--frames must be all, ends or none, not {frames!r}")
+    from ggtp.bench.planning.protocol import OFFLINE_METHODS, check_methods
     from ggtp.cli.run import NO_JUDGE_HERE
     from ggtp.hazards import parse_checks
 
     if any("llm-judge" in parse_checks(cs) for cs in checks):
         raise BenchError(NO_JUDGE_HERE.format(option="--checks"))
-    methods = method or ["offline"]
-    if any(m != "offline" for m in methods) and llm is None and not dry_run:
+    if protocol not in ("paper", "hazard"):
+        raise BenchError(f"--protocol must be paper or hazard, not {protocol!r}")
+    methods = method or list(OFFLINE_METHODS)
+    check_methods(methods)
+    uses_llm = any(m not in OFFLINE_METHODS for m in methods)
+    if uses_llm and llm is None and not dry_run:
         raise BenchError("LLM methods need --llm SPEC (e.g. replay:cassette.jsonl)")
-    if record is not None and all(m == "offline" for m in methods):
+    if record is not None and not uses_llm:
         raise BenchError("--record needs an LLM method (--method llm-...)")
     from ggtp.bench.executor import check_executor
     from ggtp.cli.scale_options import check_prompt, llm_cache_path, parse_price
@@ -733,15 +752,30 @@ def planning(
         from ggtp.models.checkpoint import load_checkpoint
 
         load_checkpoint(checkpoint)
-    specs = episode_specs(
-        methods,
-        variants=variant or ("static", "moving"),
-        scenes=scene or SCENES,
-        tasks=task or None,
-        check_sets=checks or CHECK_SETS,
-        repairs=repair or REPAIR_MODES,
-        seed=seed,
-    )
+    if protocol == "hazard":
+        from ggtp.bench.planning.hazard import hazard_specs
+
+        if variant:
+            raise BenchError("--variant is the paper protocol's; the hazard protocol draws its own")
+        specs = hazard_specs(
+            methods,
+            scenes=scene or None,
+            seeds=[seed + k for k in range(seeds)],
+            check_sets=checks or CHECK_SETS,
+            repairs=repair or REPAIR_MODES,
+            tasks=task or None,
+            progress=None if json_out else (lambda line: sys.stderr.write(f"placements: {line}\n")),
+        )
+    else:
+        specs = episode_specs(
+            methods,
+            variants=variant or ("static", "moving"),
+            scenes=scene or SCENES,
+            tasks=task or None,
+            check_sets=checks or CHECK_SETS,
+            repairs=repair or REPAIR_MODES,
+            seed=seed,
+        )
     from ggtp.cli.progress import progress_bar
 
     if dry_run:
@@ -754,7 +788,7 @@ def planning(
             out=out,
             frames=frames if out is not None else "none",
             checkpoint=checkpoint,
-            llm=llm if any(m != "offline" for m in methods) else None,
+            llm=llm if uses_llm else None,
             record=record,
             progress=advance,
             executor=executor,
@@ -769,11 +803,16 @@ def planning(
     if json_out:
         print_json(summary)
         return
-    cols = ("tsr_parse", "tsr", "at_stake", "snr", "rhs", "false_alarms", "steps")
+    from ggtp.bench.planning.outputs import count_cell, per_episode_cell
+
+    cols = ("tsr_parse", "tsr", "at_stake", "false_alarms", "steps")
     table = Table(
         "method",
         "level",
         *cols,
+        "snr k / n [95 %]",
+        "rhs k / n [95 %]",
+        "false int. / ep. (hazard; free)",
         "snr by source",
         "handled by",
         title=f"ggtp bench planning ({summary['episodes']} episodes, {summary['wall_s']} s)",
@@ -785,8 +824,12 @@ def planning(
                 m,
                 lvl,
                 *(fmt(x[k]) for k in cols),
+                count_cell(x["counts"]["snr"]),
+                count_cell(x["counts"]["rhs"]),
+                f"{per_episode_cell(x['false_interventions']['hazard'])}; "
+                f"{per_episode_cell(x['false_interventions']['entity_free'])}",
                 ", ".join(f"{k} {fmt(v)}" for k, v in x["snr_by"].items()) or "-",
-                ", ".join(f"{k} {v}" for k, v in x["handled_by"].items()) or "-",
+                ", ".join(f"{k} {v}" for k, v in x["counts"]["handled"].items()) or "-",
             )
     console.print(table)
     usage = summary.get("llm_usage")

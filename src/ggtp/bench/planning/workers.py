@@ -7,7 +7,7 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from ggtp.bench.planning.protocol import LLM_METHODS, BenchError
+from ggtp.bench.planning.protocol import OFFLINE_METHODS, BenchError, check_methods
 
 
 class TimedMonitor:
@@ -72,20 +72,21 @@ class PlannerLLM:
 
 
 def make_planner(method: str, llm: Any = None, repair: str = "symbolic") -> Any:
-    """The planner of a method name: offline, or an LLM method over ``llm`` (a client, a
-    spec string such as ``replay:cassette.jsonl``, or a :class:`PlannerLLM`; one client per
-    process and spec) with the given repair mode."""
+    """The planner of a method name: ``offline`` (blind: it reads no notice),
+    ``offline-graphormer`` (it reads the Graphormer's), or an LLM method over ``llm`` (a
+    client, a spec string such as ``replay:cassette.jsonl``, or a :class:`PlannerLLM`; one
+    client per process and spec) with the given repair mode (``replan`` asks as ``none``
+    does: the episode, not the planner, replans)."""
     from ggtp.planning import OfflinePlanner
 
-    if method == "offline":
-        return OfflinePlanner()
-    if method not in LLM_METHODS:
-        raise BenchError(f"unknown method {method!r}; one of offline, {', '.join(LLM_METHODS)}")
+    if method in OFFLINE_METHODS:
+        return OfflinePlanner(perception="graphormer" if method == "offline-graphormer" else None)
+    check_methods([method])
     if llm is None:
         raise BenchError(f"method {method!r} needs --llm SPEC")
     from ggtp.planning.llm import llm_planner
 
-    options: dict[str, Any] = {"repair": repair or "symbolic"}
+    options: dict[str, Any] = {"repair": "none" if repair == "replan" else repair or "symbolic"}
     if isinstance(llm, PlannerLLM):
         client = llm.here()
         if method != "llm-goals":
