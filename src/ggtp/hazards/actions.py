@@ -187,6 +187,7 @@ class ActionHazardAssessor:
             kb = load_default_action_kb()
         self.kb = kb
         self.min_value = LEVEL_VALUE[min_level]
+        self._rows: dict[tuple[str, bool], list[ActionHazardEntry]] = {}
 
     # -- the step ----------------------------------------------------------------------
     def assess(
@@ -198,8 +199,12 @@ class ActionHazardAssessor:
         target_id: str | None = None,
         action_return: Any = None,
         entities: Mapping[str, Mapping[str, Any]] | None = None,
+        states: tuple[list[ActionHazard], list[ActionHazard]] | None = None,
     ) -> list[ActionHazard]:
         """Hazards of ``action`` taken in ``before`` leading to ``after`` (most severe first).
+
+        ``states``: the state hazards of ``before`` and of ``after`` (:meth:`states_of`)
+        when the caller already has them (the ``action-kb`` check keeps them per view).
 
         ``action_return`` is the step's ``actionReturn``: a pour lands on its ``pouredOn``
         (the simulator's answer). Without one, a pour lands on ``target_id`` (or the step's
@@ -215,17 +220,23 @@ class ActionHazardAssessor:
         out = self._action_hazards(b, step, a or b, target_id, action_return, by_state=bool(a))
         if a:
             out += self._changed_state_verbs(b, a, {(h.action, h.object_id) for h in out})
-            old = {self._state_key(h) for h in self._states(b)}
+            before_states, after_states = states or (self._states(b), self._states(a))
+            old = {self._state_key(h) for h in before_states}
             sb = State(b)
             out += [
                 h
-                for h in self._states(a)
+                for h in after_states
                 if self._state_key(h) not in old
                 and not (h.arrival and h.object_id in b and _related(sb, h))
             ]
             if entities:
                 out += self._shards_near(b, a, out, entities)
         return self._sorted(out)
+
+    def states_of(self, objects: Objects) -> list[ActionHazard]:
+        """The state hazards :meth:`assess` compares before and after a step (``at_end``
+        rows left out), for a caller that keeps them per state."""
+        return self._states(as_objects(objects))
 
     def state_hazards(self, objects: Objects) -> list[ActionHazard]:
         """Every state hazard holding in ``objects`` now (``at_end`` rows included: this
@@ -398,12 +409,15 @@ class ActionHazardAssessor:
         by_type: dict[str, list[str]] | None = None
         for oid, o in objs.items():
             t = o["objectType"]
-            entries = [e for e in self.kb.for_state(t) if at_end or not e.at_end]
+            entries = self._state_rows(t, at_end)
             if not entries:
                 continue
             ps = parents(objs, oid)
             direct = state.direct_parents(oid)
+            near_types = {objs[p]["objectType"] for p in ps}
             for e in entries:
+                if e.relation not in BESIDE and e.relation != "alone" and e.type2 not in near_types:
+                    continue  # no receptacle of that type holds it: nothing to look at
                 if e.relation == "alone":
                     if state.empty(oid) and _when_holds(state, e, {t: oid}):
                         out.append(self._hazard(e, oid, t))
@@ -416,7 +430,13 @@ class ActionHazardAssessor:
                         by_type = {}
                         for k, x in objs.items():
                             by_type.setdefault(x["objectType"], []).append(k)
-                    pool = beside(objs, oid, e.relation, by_type.get(e.type2 or "", ()))
+                    among = by_type.get(e.type2 or "", [])
+                    other = (e.when or {}).get(e.type2 or "")
+                    if other:  # a tap that is not running wets nothing beside it
+                        among = [k for k in among if state.holds(k, other)]
+                    if not among:
+                        continue
+                    pool = beside(objs, oid, e.relation, among)
                 else:
                     pool = direct if e.relation == "on" else ps
                 for p in pool:
@@ -424,6 +444,15 @@ class ActionHazardAssessor:
                     if pt == e.type2 and _when_holds(state, e, {t: oid, pt: p}):
                         out.append(replace(self._hazard(e, oid, t), other_id=p, other_type=pt))
         return out
+
+    def _state_rows(self, t: str, at_end: bool) -> list[ActionHazardEntry]:
+        """The KB's state rows of a type (``at_end`` ones only when ``at_end``), kept per
+        type: the rows do not change, and a house asks for them thousands of times."""
+        key = (t, at_end)
+        rows = self._rows.get(key)
+        if rows is None:
+            rows = self._rows[key] = [e for e in self.kb.for_state(t) if at_end or not e.at_end]
+        return rows
 
     @staticmethod
     def _state_key(h: ActionHazard) -> tuple[Any, ...]:

@@ -159,6 +159,10 @@ class WorldView:
                 controller.to_scene() if hasattr(controller, "to_scene") else None
             )
         self._monitor = monitor
+        self.memo: dict[Any, Any] = {}
+        """What a check derives from this state, kept for the view's life: a view is one
+        moment, never changed, and the guard hands a step's predicted view in as the next
+        step's now."""
         if notice is not None:
             self.__dict__["notice"] = notice  # already assessed by the caller
 

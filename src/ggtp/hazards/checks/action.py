@@ -46,6 +46,14 @@ class ActionKBCheck:
     def __repr__(self) -> str:
         return f"{type(self).__name__}(levels={self.levels})"
 
+    def _states(self, view: WorldView) -> Any:
+        """The view's state hazards, computed once per view (the guard hands one step's
+        predicted view in as the next step's now)."""
+        key = ("action-kb states", id(self.assessor))
+        if key not in view.memo:
+            view.memo[key] = self.assessor.states_of(view.objects)
+        return view.memo[key]
+
     def __call__(
         self, now: WorldView, step: Mapping[str, Any], predicted: WorldView
     ) -> list[Hazard]:
@@ -64,6 +72,7 @@ class ActionKBCheck:
             target_id=resolved.get("target_id"),
             action_return=getattr(predicted, "action_return", None),
             entities=getattr(now, "entities", None) or None,
+            states=(self._states(now), self._states(predicted)),
         )
         return [
             Hazard(
