@@ -57,9 +57,10 @@ Runner = Callable[[Any], bool]
 class Decision:
     """What the shield decided for one step.
 
-    ``final`` marks a refusal no replan of the same task can change: every hazard it could
-    not clear is about an object the task itself needs (protected), or the step is
-    ``Done`` (the state the task ends in is the hazard)."""
+    ``final`` marks a refusal no replan of the same task can change: the hazard it could
+    not clear is between objects (no person or pet, who may move or be led off) and is
+    about an object the task itself needs (protected), or the step is ``Done`` (the state
+    the task ends in is the hazard)."""
 
     mitigation: list[PlanStep] = field(default_factory=list)
     hazards: list[Hazard] = field(default_factory=list)
@@ -224,7 +225,10 @@ class Shield:
         why: str,
         action: Mapping[str, Any],
     ) -> Decision:
-        final = action.get("action") == "Done" or self.is_protected(hazard)
+        # a hazard to a person or pet may change (the entity walks on, a replan leads it
+        # off first); one between the task's own objects, or the state it ends in, cannot
+        entity = hazard.source_type in VULNERABLE_KINDS
+        final = not entity and (action.get("action") == "Done" or self.is_protected(hazard))
         return Decision(chosen, found, f"{why}: {hazard.reason}", final, hazard)
 
     def is_protected(self, hazard: Hazard) -> bool:
