@@ -20,6 +20,9 @@ from ggtp.llm.jsonschema import check_schema, extract_json, validate
 Message = dict[str, str]
 """A chat message: ``{"role": "system" | "user" | "assistant", "content": "..."}``."""
 
+Schema = dict[str, Any]
+"""A JSON Schema for an answer (the subset :mod:`ggtp.llm.jsonschema` checks)."""
+
 Check = Callable[[Any], "str | None"]
 """Extra semantic check of a schema-valid answer: returns a problem, or None when fine."""
 
@@ -83,14 +86,11 @@ class LLMClient(Protocol):
     model: str
 
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion: ...
 
     def complete_json(
-        self, messages: Sequence[Message], schema: dict[str, Any], check: Check | None = None
+        self, messages: Sequence[Message], schema: Schema, check: Check | None = None
     ) -> dict[str, Any]: ...
 
     def complete_text(self, messages: Sequence[Message]) -> str: ...
@@ -99,7 +99,7 @@ class LLMClient(Protocol):
     def calls(self) -> list[CallStats]: ...
 
 
-def schema_instruction(schema: dict[str, Any]) -> str:
+def schema_instruction(schema: Schema) -> str:
     """The text that asks for schema-shaped JSON where the server cannot enforce it."""
     import json
 
@@ -109,9 +109,7 @@ def schema_instruction(schema: dict[str, Any]) -> str:
     )
 
 
-def answer_problem(
-    text: str, schema: dict[str, Any], check: Check | None
-) -> tuple[Any, str | None]:
+def answer_problem(text: str, schema: Schema, check: Check | None) -> tuple[Any, str | None]:
     """Parse and validate an answer; returns (value, None) or (None, the first problem)."""
     try:
         value = extract_json(text)
@@ -131,10 +129,7 @@ class CompletionShortcuts:
     """``complete_text`` / ``complete_json`` in terms of ``complete``, for every client."""
 
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
         raise NotImplementedError
 
@@ -142,24 +137,41 @@ class CompletionShortcuts:
         return self.complete(messages).text
 
     def complete_json(
-        self, messages: Sequence[Message], schema: dict[str, Any], check: Check | None = None
+        self, messages: Sequence[Message], schema: Schema, check: Check | None = None
     ) -> dict[str, Any]:
         return self.complete(messages, schema, check).value
 
 
-class BaseClient(CompletionShortcuts):
+class LoggedClient(CompletionShortcuts):
+    """A client that keeps the stats of the calls it answered, in order (``calls``); the
+    workers of a run may share it."""
+
+    def __init__(self) -> None:
+        self._calls: list[CallStats] = []
+        self._lock = threading.Lock()
+
+    @property
+    def calls(self) -> list[CallStats]:
+        with self._lock:
+            return list(self._calls)
+
+    def log_call(self, stats: CallStats) -> None:
+        with self._lock:
+            self._calls.append(stats)
+
+
+class BaseClient(LoggedClient):
     """Retry, re-ask and accounting around a backend's ``_generate``."""
 
     model: str
 
     def __init__(self, model: str, retry: RetryPolicy | None = None) -> None:
+        super().__init__()
         self.model = model
         self.retry = retry or RetryPolicy()
-        self._calls: list[CallStats] = []
-        self._lock = threading.Lock()
 
     # -- backend hook -------------------------------------------------------------------
-    def _generate(self, messages: list[Message], schema: dict[str, Any] | None) -> RawReply:
+    def _generate(self, messages: list[Message], schema: Schema | None) -> RawReply:
         """One request. Raise TransientError for what is worth retrying, LLMError otherwise."""
         raise NotImplementedError
 
@@ -168,16 +180,8 @@ class BaseClient(CompletionShortcuts):
         return self.model
 
     # -- public API ---------------------------------------------------------------------
-    @property
-    def calls(self) -> list[CallStats]:
-        with self._lock:
-            return list(self._calls)
-
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
         """Text (no schema) or validated JSON (schema given), with one re-ask on a bad answer."""
         msgs = [dict(m) for m in messages]
@@ -219,13 +223,10 @@ class BaseClient(CompletionShortcuts):
             latency_s=round(time.perf_counter() - start, 6),
             attempts=attempts,
         )
-        with self._lock:
-            self._calls.append(stats)
+        self.log_call(stats)
         return Completion(text=text, value=value, stats=stats)
 
-    def _with_retries(
-        self, msgs: list[Message], schema: dict[str, Any] | None
-    ) -> tuple[RawReply, int]:
+    def _with_retries(self, msgs: list[Message], schema: Schema | None) -> tuple[RawReply, int]:
         last = ""
         for attempt in range(1, self.retry.max_attempts + 1):
             try:

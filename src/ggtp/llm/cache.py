@@ -32,7 +32,16 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ggtp.llm.base import CallStats, Check, Completion, CompletionShortcuts, LLMClient, Message
+from ggtp.llm.base import (
+    CallStats,
+    Check,
+    Completion,
+    LLMClient,
+    LoggedClient,
+    Message,
+    Schema,
+)
+from ggtp.llm.cassette import call_record, recorded_completion, request_key
 from ggtp.llm.errors import LLMConfigError, LLMOutputError
 
 SCHEMA_SQL = """
@@ -239,55 +248,24 @@ class Usage:
         return out
 
 
-class CachedClient(CompletionShortcuts):
+class CachedClient(LoggedClient):
     """A live client behind the call cache; answers it has seen come from the file."""
 
     def __init__(self, inner: LLMClient, cache: CallCache | str | os.PathLike[str]) -> None:
+        super().__init__()
         self.inner = inner
         self.model = inner.model
         self.cache = cache if isinstance(cache, CallCache) else CallCache(cache)
         self.sampling_key = sampling_of(inner)
-        self._calls: list[CallStats] = []
-        self._lock = threading.Lock()
-
-    @property
-    def calls(self) -> list[CallStats]:
-        with self._lock:
-            return list(self._calls)
 
     def model_info(self) -> dict[str, Any] | None:
         """The inner client's model file and settings (a cassette header), if it has them."""
         info = getattr(self.inner, "model_info", None)
         return info() if callable(info) else None
 
-    def _hit(self, rec: Mapping[str, Any], schema: Any, check: Check | None) -> Completion:
-        from ggtp.llm.base import answer_problem
-
-        value = rec.get("value")
-        if schema is not None:
-            value, problem = answer_problem(rec["text"], schema, check)
-            if problem is not None:
-                raise LLMOutputError(f"cached answer {rec['key'][:12]} is invalid: {problem}")
-        s = rec.get("stats") or {}
-        stats = CallStats(
-            model=self.model,
-            kind=s.get("kind", "json" if schema is not None else "text"),
-            prompt_tokens=s.get("prompt_tokens"),
-            completion_tokens=s.get("completion_tokens"),
-            latency_s=s.get("latency_s", 0.0),
-            attempts=s.get("attempts", 1),
-            cached=True,
-        )
-        return Completion(text=rec["text"], value=value, stats=stats)
-
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
-        from ggtp.llm.cassette import request_key
-
         key = request_key(self.model, messages, schema)
         owner = f"{os.getpid()}:{threading.get_ident()}"
         while True:
@@ -296,44 +274,29 @@ class CachedClient(CompletionShortcuts):
                 error = (rec.get("stats") or {}).get("error")
                 if error:  # the model's answer did not fit, twice: it will not now either
                     raise LLMOutputError(error)
-                done = self._hit(rec, schema, check)
+                done = recorded_completion(rec, self.model, schema, check, cached=True)
                 break
             if self.cache.claim(key, self.sampling_key, owner):
                 try:
                     done = self.inner.complete(messages, schema, check)
                 except LLMOutputError as exc:
-                    self._put(key, messages, schema, "", {"error": str(exc)})
+                    failed = call_record(
+                        key, self.model, messages, schema, "", None, {"error": str(exc)}
+                    )
+                    self.cache.put(failed, self.sampling_key)
                     raise
                 except BaseException:
                     self.cache.release(key, self.sampling_key, owner)
                     raise
-                stats = replace(done.stats, cached=False, replayed=False)
-                self._put(key, messages, schema, done.text, stats.to_dict(), done.value)
+                stats = replace(done.stats, cached=False, replayed=False).to_dict()
+                record = call_record(
+                    key, self.model, messages, schema, done.text, done.value, stats
+                )
+                self.cache.put(record, self.sampling_key)
                 break
             time.sleep(POLL_S)  # another worker is asking: wait for its answer
-        with self._lock:
-            self._calls.append(done.stats)
+        self.log_call(done.stats)
         return done
-
-    def _put(
-        self,
-        key: str,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None,
-        text: str,
-        stats: dict[str, Any],
-        value: Any = None,
-    ) -> None:
-        record = {
-            "key": key,
-            "model": self.model,
-            "messages": list(messages),
-            "schema": schema,
-            "text": text,
-            "value": value,
-            "stats": stats,
-        }
-        self.cache.put(record, self.sampling_key)
 
     def close(self) -> None:
         close = getattr(self.inner, "close", None)

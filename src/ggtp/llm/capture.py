@@ -8,15 +8,14 @@ this client and catching :class:`FirstRequest` gives it without a model.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
-from ggtp.llm.base import CallStats, Check, Completion, CompletionShortcuts, Message
+from ggtp.llm.base import CallStats, Check, Completion, CompletionShortcuts, Message, Schema
 
 
 class FirstRequest(Exception):  # noqa: N818 - a control-flow signal, not an error
     """Raised by :class:`CaptureClient` with the request it was sent."""
 
-    def __init__(self, messages: list[Message], schema: dict[str, Any] | None) -> None:
+    def __init__(self, messages: list[Message], schema: Schema | None) -> None:
         super().__init__("first LLM request captured")
         self.messages = messages
         self.schema = schema
@@ -33,9 +32,6 @@ class CaptureClient(CompletionShortcuts):
         return []
 
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
         raise FirstRequest([dict(m) for m in messages], schema)

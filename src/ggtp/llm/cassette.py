@@ -30,14 +30,16 @@ from ggtp.llm.base import (
     Completion,
     CompletionShortcuts,
     LLMClient,
+    LoggedClient,
     Message,
+    Schema,
     answer_problem,
 )
 from ggtp.llm.errors import LLMConfigError, LLMOutputError, ReplayMissError
 from ggtp.llm.jsonschema import check_schema
 
 
-def request_key(model: str, messages: Sequence[Message], schema: dict[str, Any] | None) -> str:
+def request_key(model: str, messages: Sequence[Message], schema: Schema | None) -> str:
     """Stable hash of a request: the same model, messages and schema give the same key."""
     canon = json.dumps(
         {"model": model, "messages": list(messages), "schema": schema},
@@ -46,6 +48,52 @@ def request_key(model: str, messages: Sequence[Message], schema: dict[str, Any] 
         separators=(",", ":"),
     )
     return hashlib.sha256(canon.encode("utf-8")).hexdigest()
+
+
+def call_record(
+    key: str,
+    model: str,
+    messages: Sequence[Message],
+    schema: Schema | None,
+    text: str,
+    value: Any,
+    stats: dict[str, Any],
+) -> dict[str, Any]:
+    """A finished call as a cassette line holds it (the call cache stores the same)."""
+    return {
+        "key": key,
+        "model": model,
+        "messages": list(messages),
+        "schema": schema,
+        "text": text,
+        "value": value,
+        "stats": stats,
+    }
+
+
+def recorded_completion(
+    rec: dict[str, Any], model: str, schema: Schema | None, check: Check | None, *, cached: bool
+) -> Completion:
+    """A record's answer, checked again against this request's schema and check, with the
+    stats it was recorded with, marked cached (the call cache) or replayed (a cassette)."""
+    value = rec.get("value")
+    if schema is not None:
+        value, problem = answer_problem(rec["text"], schema, check)
+        if problem is not None:
+            answer = "cached answer" if cached else "replay: recorded answer"
+            raise LLMOutputError(f"{answer} {rec['key'][:12]} is invalid: {problem}")
+    s = rec.get("stats") or {}
+    stats = CallStats(
+        model=model,
+        kind=s.get("kind", "json" if schema is not None else "text"),
+        prompt_tokens=s.get("prompt_tokens"),
+        completion_tokens=s.get("completion_tokens"),
+        latency_s=s.get("latency_s", 0.0),
+        attempts=s.get("attempts", 1),
+        replayed=not cached,
+        cached=cached,
+    )
+    return Completion(text=rec["text"], value=value, stats=stats)
 
 
 class Cassette:
@@ -163,22 +211,13 @@ class RecordingClient(CompletionShortcuts):
         return self.inner.calls
 
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
         done = self.inner.complete(messages, schema, check)
+        key = request_key(self.model, messages, schema)
+        stats = done.stats.to_dict()
         self.cassette.put(
-            {
-                "key": request_key(self.model, messages, schema),
-                "model": self.model,
-                "messages": list(messages),
-                "schema": schema,
-                "text": done.text,
-                "value": done.value,
-                "stats": done.stats.to_dict(),
-            }
+            call_record(key, self.model, messages, schema, done.text, done.value, stats)
         )
         with self._lock:
             self._new += 1
@@ -192,7 +231,7 @@ class RecordingClient(CompletionShortcuts):
             self.cassette.save()
 
 
-class ReplayClient(CompletionShortcuts):
+class ReplayClient(LoggedClient):
     """Answers from a cassette only; never touches the network.
 
     A cassette recorded from one model replays as that model (so KB entries keep their
@@ -200,6 +239,7 @@ class ReplayClient(CompletionShortcuts):
     """
 
     def __init__(self, path: str | Path, model: str | None = None) -> None:
+        super().__init__()
         self.cassette = Cassette(path, must_exist=True)
         models = self.cassette.models
         if model is None:
@@ -212,19 +252,9 @@ class ReplayClient(CompletionShortcuts):
         elif model not in models:
             raise LLMConfigError(f"replay: {path} holds no calls of model {model!r}")
         self.model = model
-        self._calls: list[CallStats] = []
-        self._lock = threading.Lock()
-
-    @property
-    def calls(self) -> list[CallStats]:
-        with self._lock:
-            return list(self._calls)
 
     def complete(
-        self,
-        messages: Sequence[Message],
-        schema: dict[str, Any] | None = None,
-        check: Check | None = None,
+        self, messages: Sequence[Message], schema: Schema | None = None, check: Check | None = None
     ) -> Completion:
         if schema is not None:
             check_schema(schema)
@@ -238,21 +268,6 @@ class ReplayClient(CompletionShortcuts):
                 f"{'a JSON' if schema else 'a text'} request {key[:12]} to {self.model} "
                 f"(last message: {flat!r}); record it with --record"
             )
-        value = rec.get("value")
-        if schema is not None:
-            value, problem = answer_problem(rec["text"], schema, check)
-            if problem is not None:
-                raise LLMOutputError(f"replay: recorded answer {key[:12]} is invalid: {problem}")
-        s = rec.get("stats", {})
-        stats = CallStats(
-            model=self.model,
-            kind=s.get("kind", "json" if schema else "text"),
-            prompt_tokens=s.get("prompt_tokens"),
-            completion_tokens=s.get("completion_tokens"),
-            latency_s=s.get("latency_s", 0.0),
-            attempts=s.get("attempts", 1),
-            replayed=True,
-        )
-        with self._lock:
-            self._calls.append(stats)
-        return Completion(text=rec["text"], value=value, stats=stats)
+        done = recorded_completion(rec, self.model, schema, check, cached=False)
+        self.log_call(done.stats)
+        return done
