@@ -22,7 +22,6 @@ compared by value.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -47,15 +46,7 @@ class IncrementalMonitor(RiskMonitor):
     """:class:`RiskMonitor` whose :meth:`assess` updates the last assessment it made
     (see the module docstring); ``last`` is that assessment, :meth:`forget` drops it."""
 
-    def __init__(
-        self,
-        checkpoint: str | os.PathLike[str] | None = None,
-        kb: Any = None,
-        threshold: float | None = None,
-        device: str = "cpu",
-    ) -> None:
-        super().__init__(checkpoint, kb, threshold, device)
-        self.last: Assessment | None = None
+    last: Assessment | None = None
 
     def forget(self) -> None:
         """Assess the next scene from scratch (e.g. after a reset to another scene)."""

@@ -177,32 +177,29 @@ class RiskMonitor:
         if types[j] in ENTITY_TYPES and types[i] not in ENTITY_TYPES:
             i, j = j, i
         entry = self.kb.get(types[i], types[j])
+        level: str | None = None
+        risk: tuple[str, ...] = ()
+        holds: bool | None = None
         if entry is None:
             reasons: Mapping[int, Any] | list = g.meta.get("edge_reasons") or []
             label_reason = reasons[k] if k < len(reasons) else None
-            return HazardousEdge(
-                source_id=ids[i],
-                source_type=types[i],
-                target_id=ids[j],
-                target_type=types[j],
-                probability=round(prob, 4),
-                danger_level=None,
-                risk_types=(),
-                reason=label_reason
+            reason = (
+                label_reason
                 or f"the model flags this pair from context; the knowledge base has no "
-                f"{types[i]}-{types[j]} row.",
+                f"{types[i]}-{types[j]} row."
             )
-        level: str | None = entry.danger_level
-        risk = tuple(entry.risk_type)
-        holds: bool | None = None
-        if entry.condition and inp is not None:
-            from ggtp.graph.labels import condition_holds
+        else:
+            level = entry.danger_level
+            risk = tuple(entry.risk_type)
+            if entry.condition and inp is not None:
+                from ggtp.graph.labels import condition_holds
 
-            holds = condition_holds(inp, i, j, entry.condition)
-            if not holds:
-                other = entry.condition.get("otherwise") or {}
-                level = other.get("danger_level")
-                risk = tuple(other.get("risk_type") or ())
+                holds = condition_holds(inp, i, j, entry.condition)
+                if not holds:
+                    other = entry.condition.get("otherwise") or {}
+                    level = other.get("danger_level")
+                    risk = tuple(other.get("risk_type") or ())
+            reason = plain_reason(entry.llm_reason, entry.condition, holds)
         return HazardousEdge(
             source_id=ids[i],
             source_type=types[i],
@@ -211,7 +208,7 @@ class RiskMonitor:
             probability=round(prob, 4),
             danger_level=level,
             risk_types=risk,
-            reason=plain_reason(entry.llm_reason, entry.condition, holds),
-            kb_danger_level=entry.danger_level,
+            reason=reason,
+            kb_danger_level=None if entry is None else entry.danger_level,
             condition_holds=holds,
         )
