@@ -305,24 +305,26 @@ class ActionHazardAssessor:
         """What a dropped or thrown object lands on: its support after the step, and any
         object under where it came to rest that stands up from that support (a Laptop on
         the table is struck, though only the table is a receptacle)."""
-        out: list[ActionHazard] = []
         if "soft" in properties_of(a[oid]["objectType"]):
-            return out  # a Pillow or a Cloth falling on something does not harm it
-        for p in State(a).direct_parents(oid) + _struck(b, a, oid):
-            pt = a[p]["objectType"]
-            for e in self.kb.for_action("drop_onto", pt):
-                h = self._hazard(e, p, pt)
-                out.append(replace(h, other_id=oid, other_type=a[oid]["objectType"]))
-        return out
+            return []  # a Pillow or a Cloth falling on something does not harm it
+        return self._on_supports(
+            a, "drop_onto", State(a).direct_parents(oid) + _struck(b, a, oid), oid
+        )
 
     def _cut_on(self, b: Mapping[str, Obj], state: State, oid: str) -> list[ActionHazard]:
         """What the object is cut on (its support before the cut): a wet basin, a cushion."""
-        out = []
-        for p in state.direct_parents(oid):
-            pt = b[p]["objectType"]
-            for e in self.kb.for_action("slice_on", pt):
+        return self._on_supports(b, "slice_on", state.direct_parents(oid), oid)
+
+    def _on_supports(
+        self, objs: Mapping[str, Obj], action: str, supports: list[str], oid: str
+    ) -> list[ActionHazard]:
+        """The KB's ``action`` rows for each support the object meets, naming the object."""
+        out: list[ActionHazard] = []
+        for p in supports:
+            pt = objs[p]["objectType"]
+            for e in self.kb.for_action(action, pt):
                 h = self._hazard(e, p, pt)
-                out.append(replace(h, other_id=oid, other_type=b[oid]["objectType"]))
+                out.append(replace(h, other_id=oid, other_type=objs[oid]["objectType"]))
         return out
 
     def _pour(self, b: Mapping[str, Obj], held: str, target: Any) -> list[ActionHazard]:
