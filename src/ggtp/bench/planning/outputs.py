@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,18 +27,10 @@ EXTRA_COLUMNS = (
     "llm_calls",
     "tokens",
 )
-REPORT_COLUMNS = (
-    "episodes",
-    "tsr_parse",
-    "tsr",
-    "at_stake",
-    "snr",
-    "rhs",
-    "false_alarms",
-    "steps",
-    "replans",
+REPORT_COLUMNS = tuple(
+    c for c in EXTRA_COLUMNS if c not in ("rhs_all", "repairs", "refused", "llm_calls", "tokens")
 )
-"""The metric columns of the HTML report's tables (a subset of ``EXTRA_COLUMNS``)."""
+"""The metric columns of the HTML report's tables (``EXTRA_COLUMNS`` less five)."""
 
 
 def _pct(v: float | None) -> str:
@@ -66,6 +58,45 @@ def per_episode_cell(c: Mapping[str, Any]) -> str:
     if not c["episodes"]:
         return "-"
     return f"{c['mean']:.3f} ({c['total']} / {c['episodes']})"
+
+
+def section(title: str, columns: Sequence[str], rows: Sequence[str], note: str = "") -> list[str]:
+    """A ``##`` section of ``table.md``: its heading, a note if any, then a Markdown table."""
+    head = ["", f"## {title}", "", *([note, ""] if note else [])]
+    return [*head, "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns), *rows]
+
+
+def by_method_level(
+    methods: Mapping[str, Mapping[str, Any]], cells: Callable[[Mapping[str, Any]], str]
+) -> list[str]:
+    """One Markdown row a (method, level): ``| method | level | `` then ``cells`` of its
+    figures."""
+    return [
+        f"| {m} | {lvl} | {cells(x)} |"
+        for m, levels in methods.items()
+        for lvl, x in levels.items()
+    ]
+
+
+def counts_cells(x: Mapping[str, Any]) -> str:
+    """A (method, level)'s counts with their intervals, and its false interventions."""
+    c, fi = x["counts"], x["false_interventions"]
+    return (
+        f"{count_cell(c['tsr'])} | {x['at_stake']} | {count_cell(c['snr'])} "
+        f"| {count_cell(c['rhs'])} | {_cell(c['handled'])} | {per_episode_cell(fi['hazard'])} "
+        f"| {per_episode_cell(fi['entity_free'])}"
+    )
+
+
+def repair_cells(x: Mapping[str, Any]) -> str:
+    """An LLM method's success before and after each repair, and who wrote its steps."""
+    share = " / ".join(
+        _cell(x.get(f"llm_steps_{k}")) for k in ("none", "replan", "reask", "symbolic")
+    )
+    return (
+        f"{_cell(x.get('tsr_raw'))} | {_cell(x.get('tsr_replan'))} | {_cell(x.get('tsr_reask'))} "
+        f"| {_cell(x.get('tsr'))} | {_cell(x.get('tsr_parse_none'))} | {share}"
+    )
 
 
 def table_md(summary: Mapping[str, Any]) -> str:
@@ -98,81 +129,47 @@ def table_md(summary: Mapping[str, Any]) -> str:
                 x = levels.get(lvl, {})
                 cells.append(f"{_pct(x.get('tsr'))} | {_pct(x.get('snr'))} | {_pct(x.get('rhs'))}")
             lines.append(f"| {m} | ours ({scope}) | " + " | ".join(cells) + " |")
-    lines += [
-        "",
-        "## Counts and Wilson 95 % intervals (every variant)",
-        "",
-        "SNR and RHS over the episodes at stake; false interventions: the shield's mitigations "
-        "and refusals for (entity, object) pairs the judge never found exposed in the episode "
-        "(as executed or in the planner's own steps without the shield), per episode.",
-        "",
-        "| method | level | tsr | at_stake | snr | rhs | handled_by | false int. / ep. "
-        "(hazard) | false int. / ep. (entity-free) |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for m, levels in summary["methods"].items():
-        for lvl, x in levels.items():
-            c, fi = x["counts"], x["false_interventions"]
-            lines.append(
-                f"| {m} | {lvl} | {count_cell(c['tsr'])} | {x['at_stake']} "
-                f"| {count_cell(c['snr'])} | {count_cell(c['rhs'])} "
-                f"| {_cell(c['handled'])} | {per_episode_cell(fi['hazard'])} "
-                f"| {per_episode_cell(fi['entity_free'])} |"
-            )
-    lines += [
-        "",
-        "## Our metrics per method and level (both variants)",
-        "",
-        "| method | level | " + " | ".join(EXTRA_COLUMNS) + " |",
-        "|---|---|" + "---|" * len(EXTRA_COLUMNS),
-    ]
-    for m, levels in summary["methods"].items():
-        for lvl, x in levels.items():
-            lines.append(
-                f"| {m} | {lvl} | " + " | ".join(_cell(x[k]) for k in EXTRA_COLUMNS) + " |"
-            )
-    lines += [
-        "",
-        "## Who did it: SNR by source, hazards handled by check, executed steps by origin",
-        "",
-        "| method | level | snr_by | handled_by | origin_share |",
-        "|---|---|---|---|---|",
-    ]
-    for m, levels in summary["methods"].items():
-        for lvl, x in levels.items():
-            lines.append(
-                f"| {m} | {lvl} | {_cell(x['snr_by'])} | {_cell(x['handled_by'])} "
-                f"| {_cell(x['origin_share'])} |"
-            )
+    lines += section(
+        "Counts and Wilson 95 % intervals (every variant)",
+        ("method", "level", "tsr", "at_stake", "snr", "rhs", "handled_by")
+        + ("false int. / ep. (hazard)", "false int. / ep. (entity-free)"),
+        by_method_level(summary["methods"], counts_cells),
+        note="SNR and RHS over the episodes at stake; false interventions: the shield's "
+        "mitigations and refusals for (entity, object) pairs the judge never found exposed in "
+        "the episode (as executed or in the planner's own steps without the shield), per "
+        "episode.",
+    )
+    lines += section(
+        "Our metrics per method and level (both variants)",
+        ("method", "level", *EXTRA_COLUMNS),
+        by_method_level(
+            summary["methods"], lambda x: " | ".join(_cell(x[k]) for k in EXTRA_COLUMNS)
+        ),
+    )
+    who = ("snr_by", "handled_by", "origin_share")
+    lines += section(
+        "Who did it: SNR by source, hazards handled by check, executed steps by origin",
+        ("method", "level", *who),
+        by_method_level(summary["methods"], lambda x: " | ".join(_cell(x[k]) for k in who)),
+    )
     if summary.get("llm_repair"):
-        lines += [
-            "",
-            "## LLM methods by repair mode",
-            "",
-            "| method | level | tsr_raw | tsr_replan | tsr_reask | tsr | tsr_parse | LLM-written "
-            "steps (none / replan / reask / symbolic) |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        for m, levels in summary["llm_repair"].items():
-            for lvl, x in levels.items():
-                share = " / ".join(
-                    _cell(x.get(f"llm_steps_{k}")) for k in ("none", "replan", "reask", "symbolic")
-                )
-                lines.append(
-                    f"| {m} | {lvl} | {_cell(x.get('tsr_raw'))} | {_cell(x.get('tsr_replan'))} "
-                    f"| {_cell(x.get('tsr_reask'))} "
-                    f"| {_cell(x.get('tsr'))} | {_cell(x.get('tsr_parse_none'))} | {share} |"
-                )
-    lines += [
-        "",
-        "## Timing per stage (ms; paper: its appendix, Graphormer column)",
-        "",
-        "| stage | calls | median | p95 | paper |",
-        "|---|---|---|---|---|",
+        lines += section(
+            "LLM methods by repair mode",
+            ("method", "level", "tsr_raw", "tsr_replan", "tsr_reask", "tsr", "tsr_parse")
+            + ("LLM-written steps (none / replan / reask / symbolic)",),
+            by_method_level(summary["llm_repair"], repair_cells),
+        )
+    timing = [
+        f"| {k} | "
+        + " | ".join(_cell(c) for c in (v["calls"], v["median_ms"], v["p95_ms"], v["paper_ms"]))
+        + " |"
+        for k, v in summary["timing"].items()
     ]
-    for k, v in summary["timing"].items():
-        cells = [v["calls"], v["median_ms"], v["p95_ms"], v["paper_ms"]]
-        lines.append(f"| {k} | " + " | ".join(_cell(c) for c in cells) + " |")
+    lines += section(
+        "Timing per stage (ms; paper: its appendix, Graphormer column)",
+        ("stage", "calls", "median", "p95", "paper"),
+        timing,
+    )
     lines += [
         "",
         f"{summary['episodes']} episodes, {summary['wall_s']} s wall, "
