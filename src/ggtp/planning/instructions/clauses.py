@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 
 from ggtp.planning.instructions.lexicon import VERBS, gerund_base
 from ggtp.scenes.aliases import ALIASES
@@ -100,37 +101,58 @@ def _light_is_noun(words: list[str], i: int) -> bool:
     return i + 1 < len(words) and words[i + 1] in ("switch", "switches", "bulb")
 
 
+def _after_doing(m: re.Match[str]) -> str | None:
+    """What "after slicing the bread" becomes: "slice the bread"."""
+    verb = gerund_base(m.group(1))
+    return f"{verb}{m.group(2)}" if verb else None
+
+
+def _after_you(m: re.Match[str]) -> str | None:
+    """What "after you put the knife away" becomes: "put the knife away"."""
+    verb = m.group(1) if m.group(1) in VERBS else gerund_base(m.group(1))
+    return f"{verb}{m.group(2)}" if verb else None
+
+
+def _while_on(m: re.Match[str]) -> str:
+    """What "while it is still running" becomes: "leave it on"."""
+    state = {"running": "on", "lit": "on"}.get(m.group(2), m.group(2))
+    return f"leave {m.group(1)} {state}"
+
+
+def _door_left(m: re.Match[str]) -> str:
+    """What "with the fridge door left open" becomes: "leave the fridge door open"."""
+    return f"leave the {m.group(1) or ''}door {m.group(2)}"
+
+
+_TAIL_CLAUSES: tuple[tuple[str, Callable[[re.Match[str]], str | None]], ...] = (
+    (r"\b(?:after|before|once) (\w+ing)\b(.*)$", _after_doing),
+    # "turn off the light after you put the knife away": a clause of its own
+    (
+        r"\b(?:after|before|once|when|as soon as) (?:you|i|we) (?:have |are |had )?(?:done |"
+        r"finished )?(\w+)\b(.*)$",
+        _after_you,
+    ),
+    (
+        r"\b(?:while|when|as|with) (it|they|\w+(?: \w+)?) (?:is|are|has been|is being) "
+        r"(?:still )?(?:turned |switched )?(on|running|lit|open|off)\b.*$",
+        _while_on,
+    ),
+    (r"\bwith (?:the|its) (\w+ )?door (?:left )?(open|closed|shut)\b.*$", _door_left),
+)
+"""Tails of a clause that are clauses of their own, in the order they are cut off, each
+with what it becomes (None: the tail is not one after all, and stays)."""
+
+
 def _unfold(clause: str) -> list[str]:
     """A clause with its modifiers dropped; "after <verb>ing ..." / "while it is on" become
     clauses of their own (after the main one, so their "it" can name its objects)."""
     extra: list[str] = []
-    m = re.search(r"\b(?:after|before|once) (\w+ing)\b(.*)$", clause)
-    if m and gerund_base(m.group(1)):
-        extra.append(f"{gerund_base(m.group(1))}{m.group(2)}")
-        clause = clause[: m.start()].strip()
-    # "turn off the light after you put the knife away": a clause of its own
-    m = re.search(
-        r"\b(?:after|before|once|when|as soon as) (?:you|i|we) (?:have |are |had )?(?:done |"
-        r"finished )?(\w+)\b(.*)$",
-        clause,
-    )
-    if m and (m.group(1) in VERBS or gerund_base(m.group(1))):
-        verb = m.group(1) if m.group(1) in VERBS else gerund_base(m.group(1))
-        extra.append(f"{verb}{m.group(2)}")
-        clause = clause[: m.start()].strip()
-    m = re.search(
-        r"\b(?:while|when|as|with) (it|they|\w+(?: \w+)?) (?:is|are|has been|is being) "
-        r"(?:still )?(?:turned |switched )?(on|running|lit|open|off)\b.*$",
-        clause,
-    )
-    if m:
-        state = {"running": "on", "lit": "on"}.get(m.group(2), m.group(2))
-        extra.append(f"leave {m.group(1)} {state}")
-        clause = clause[: m.start()].strip()
-    m = re.search(r"\bwith (?:the|its) (\w+ )?door (?:left )?(open|closed|shut)\b.*$", clause)
-    if m:
-        extra.append(f"leave the {m.group(1) or ''}door {m.group(2)}")
-        clause = clause[: m.start()].strip()
+    for pattern, becomes in _TAIL_CLAUSES:
+        m = re.search(pattern, clause)
+        own = becomes(m) if m else None
+        if m and own is not None:
+            extra.append(own)
+            clause = clause[: m.start()].strip()
     for pat in _DROP_PHRASES:
         clause = re.sub(pat, " ", clause)
     for pat in _CUT_TAILS:
