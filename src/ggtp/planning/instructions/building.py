@@ -75,6 +75,12 @@ def set_state(r: Reading, n: Noun, **fields: Any) -> None:
     add_goal(r, Condition.state(n.object_type, **{**n.fields, **fields}, **many))
 
 
+def set_each(r: Reading, phrase: str, need: str | None, **fields: Any) -> None:
+    """The same state for every object the phrase names ("the potato and the tomato")."""
+    for n in nouns(r, phrase, need):
+        set_state(r, n, **fields)
+
+
 def receptacle_spec(r: Reading, n: Noun) -> Any:
     """A receptacle: its type, or (named by a pronoun, or with a state) its condition."""
     if n.pronoun:

@@ -11,6 +11,7 @@ from ggtp.planning.instructions.building import (
     add_goal,
     place,
     receptacle_spec,
+    set_each,
     set_state,
     split_dest,
     store,
@@ -134,8 +135,7 @@ def _f_give(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"\s+\b(?:over|along)$", "", rest)
     m = re.match(r"^(.+?)\s+(?:some |a little |a drink of )?(water|coffee|wine)$", rest)
     if m and _person(r, m.group(1)) is None:  # "give the plant some water"
-        for n in nouns(r, m.group(1), "canFillWithLiquid"):
-            set_state(r, n, isFilledWithLiquid=True, fillLiquid=m.group(2))
+        set_each(r, m.group(1), "canFillWithLiquid", isFilledWithLiquid=True, fillLiquid=m.group(2))
         return
     m = re.match(r"^(me|us)\s+(.+)$", rest)
     if m:
@@ -225,14 +225,19 @@ def _f_on(r: Reading, verb: str, rest: str, clause: str) -> None:
         return _f_goto(r, "go", rest, clause)
     if verb == "light" and re.match(r"^(?:up )?(?:the )?fire\b", rest):
         raise NotUnderstood(clause, "no fire object in AI2-THOR", 'say "turn on X"')
-    for n in nouns(r, rest, "toggleable"):
-        set_state(r, n, isToggled=True)
+    set_each(r, rest, "toggleable", isToggled=True)
 
 
 def _f_off(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"^(?:out|off)\s+", "", rest)
-    for n in nouns(r, rest, "toggleable"):
-        set_state(r, n, isToggled=False)
+    set_each(r, rest, "toggleable", isToggled=False)
+
+
+def _in_dest(r: Reading, how: str | None, dest: str | None) -> dict[str, Any]:
+    """``parentReceptacles`` where the clause ends "... in the sink" (else no field)."""
+    if how == "in" and dest:
+        return {"parentReceptacles": [receptacle_spec(r, noun(r, dest, "receptacle"))]}
+    return {}
 
 
 def _f_slice(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -241,10 +246,7 @@ def _f_slice(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"\s+\b(?:with|using)\b.*$", "", rest)
     obj, how, dest = split_dest(rest)
     for n in nouns(r, obj, "sliceable"):
-        fields: dict[str, Any] = {"isSliced": True}
-        if how == "in" and dest:
-            fields["parentReceptacles"] = [receptacle_spec(r, noun(r, dest, "receptacle"))]
-        set_state(r, n, **fields)
+        set_state(r, n, isSliced=True, **_in_dest(r, how, dest))
         r.products[n.object_type] = slice_type(n.object_type)
 
 
@@ -322,8 +324,7 @@ def _f_fill(r: Reading, verb: str, rest: str, clause: str) -> None:
     liquid = _liquid(rest) or "water"
     obj = re.sub(r"\s+\b(?:up|with|from|using|at|in|under|to)\b.*$", "", rest)
     obj = re.sub(r"^up\s+", "", obj)
-    for n in nouns(r, obj, "canFillWithLiquid"):
-        set_state(r, n, isFilledWithLiquid=True, fillLiquid=liquid)
+    set_each(r, obj, "canFillWithLiquid", isFilledWithLiquid=True, fillLiquid=liquid)
 
 
 def _f_pour(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -389,8 +390,7 @@ def _f_pour(r: Reading, verb: str, rest: str, clause: str) -> None:
 def _f_empty(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"^(?:out\s+)?(?:the )?(?:water|coffee|wine)\s+(?:from|in|out of)\s+", "", rest)
     rest = re.sub(r"\s+\b(?:out|into|in|onto|on)\b.*$", "", rest)
-    for n in nouns(r, rest, "canFillWithLiquid"):
-        set_state(r, n, isFilledWithLiquid=False)
+    set_each(r, rest, "canFillWithLiquid", isFilledWithLiquid=False)
 
 
 def _f_clean(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -398,22 +398,17 @@ def _f_clean(r: Reading, verb: str, rest: str, clause: str) -> None:
     rest = re.sub(r"\s+\b(?:off|up|down)\b", "", rest)
     obj, how, dest = split_dest(rest)
     for n in nouns(r, obj, "dirtyable"):
-        fields: dict[str, Any] = {"isDirty": False}
-        if how == "in" and dest:
-            fields["parentReceptacles"] = [receptacle_spec(r, noun(r, dest, "receptacle"))]
-        set_state(r, n, **fields)
+        set_state(r, n, isDirty=False, **_in_dest(r, how, dest))
 
 
 def _f_dirty(r: Reading, verb: str, rest: str, clause: str) -> None:
     obj = re.sub(r"\s+\b(?:with|using|in|on)\b.*$", "", rest)
-    for n in nouns(r, obj, "dirtyable"):
-        set_state(r, n, isDirty=True)
+    set_each(r, obj, "dirtyable", isDirty=True)
 
 
 def _f_break(r: Reading, verb: str, rest: str, clause: str) -> None:
     obj = re.sub(r"\s+\b(?:with|using|on|against|in|into|onto|over|by)\b.*$", "", rest)
-    for n in nouns(r, obj, "breakable"):
-        set_state(r, n, isBroken=True)
+    set_each(r, obj, "breakable", isBroken=True)
 
 
 def _f_drop(r: Reading, verb: str, rest: str, clause: str) -> None:
@@ -432,8 +427,7 @@ def _f_leave(r: Reading, verb: str, rest: str, clause: str) -> None:
         state = m.group(2).split()[-1]
         phrase = m.group(1) or "it"
         if state in ("on", "off", "running", "lit"):
-            for n in nouns(r, phrase, "toggleable"):
-                set_state(r, n, isToggled=state != "off")
+            set_each(r, phrase, "toggleable", isToggled=state != "off")
         else:
             for n in nouns(r, phrase, "openable"):
                 if not r.vocab.has(n.object_type, "openable") and r.vocab.has(
@@ -457,8 +451,7 @@ def _f_use(r: Reading, verb: str, rest: str, clause: str) -> None:
         return
     m = re.match(r"^up\s+(.+)$", rest) or re.match(r"^(.+?)\s+up$", rest)
     if m:
-        for n in nouns(r, m.group(1)):
-            set_state(r, n, isUsedUp=True)
+        set_each(r, m.group(1), None, isUsedUp=True)
         return
     raise NotUnderstood(clause, "use it how?", 'say "use X to <do something>" or "use up X"')
 
@@ -495,8 +488,7 @@ def _f_make(r: Reading, verb: str, rest: str, clause: str) -> None:
 
 
 def _f_water(r: Reading, verb: str, rest: str, clause: str) -> None:
-    for n in nouns(r, rest, "canFillWithLiquid"):
-        set_state(r, n, isFilledWithLiquid=True, fillLiquid="water")
+    set_each(r, rest, "canFillWithLiquid", isFilledWithLiquid=True, fillLiquid="water")
 
 
 def _f_noop(r: Reading, verb: str, rest: str, clause: str) -> None:
