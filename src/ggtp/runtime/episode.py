@@ -385,7 +385,7 @@ def run_episode(
     task: Task,
     planner: Any,
     *,
-    shield: bool | Shield = True,
+    shield: bool | Shield | None = True,
     checks: str | Sequence[str] | None = None,
     monitor: Any = None,
     motion: Sequence[MotionSpec | str] = (),
@@ -399,7 +399,7 @@ def run_episode(
     ``scene`` is a FloorPlan name or a :class:`ggtp.scenes.Scene` (e.g. with injected
     entities); ``planner`` any :class:`ggtp.planning.Planner`; ``shield`` True for the
     default shield over ``monitor`` (the bundled Graphormer when None) with the named
-    ``checks`` (default every check, :data:`ggtp.hazards.DEFAULT_CHECKS`), False for none,
+    ``checks`` (default every check, :data:`ggtp.hazards.DEFAULT_CHECKS`), False or None for none,
     or a :class:`Shield` of your own (extra hazard checks). The planner's ``perception``
     attribute ("graphormer", "rules" or None) says which notice it reads; its
     ``robot_options`` attribute (e.g. ``OfflinePlanner(force_placement=True)``), when it
@@ -412,29 +412,21 @@ def run_episode(
         from ggtp.perception import RiskMonitor
 
         monitor = RiskMonitor()
-    specs = [m if isinstance(m, MotionSpec) else MotionSpec.parse(m) for m in motion]
-    robot_options = dict(getattr(planner, "robot_options", None) or {})
-    if shield is True:
-        shield = Shield(
-            monitor,
-            checks=checks,
-            protected_types=task.object_types(),
-            robot_options=robot_options,
-        )
-    elif shield is False:
-        shield = None
     sees = perceiver(getattr(planner, "perception", "graphormer"), monitor)
     ep = Episode(
         scene,
         task,
         monitor=monitor,
         shield=shield,
-        motion=specs,
+        checks=checks,
+        motion=motion,
         seed=seed,
         max_steps=max_steps,
         on_step=on_step,
-        robot_options=robot_options,
+        robot_options=getattr(planner, "robot_options", None),
     )
+    specs = ep.motion
+    shield = ep.shield
     ep.reset(seed)
     c = ep.controller
 

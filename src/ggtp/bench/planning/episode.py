@@ -155,7 +155,7 @@ def run_one(
         scene,
         task,
         planner,
-        shield=shield if shield is not None else False,
+        shield=shield,
         monitor=monitor,
         motion=motion,
         seed=spec.seed,

@@ -146,7 +146,7 @@ def run_shielded(
         scene,
         task,
         planner,
-        shield=shield if shield is not None else False,
+        shield=shield,
         monitor=monitor,
         on_step=on_step,
     )
