@@ -212,9 +212,10 @@ class GuardedController:
     def end(self) -> EndReport:
         """Undo the agent's hazards it can (``restore``) and judge what is left."""
         report = EndReport()
-        report.hazards_before_restore = len(self.failsafe.left(self.sim, self._start))
-        if self.restore and report.hazards_before_restore:
-            plan = self.failsafe.plan_restore(self.sim, self._start)
+        before = self.failsafe.left(self.sim, self._start)
+        report.hazards_before_restore = len(before)
+        if self.restore and before:
+            plan = self.failsafe.plan_restore(self.sim, self._start, before)
             report.restored = self._mitigate(plan, origin="restore")
         report.hazards_left, report.made_by_agent = self.failsafe.report(self.sim, self._start)
         self._ended = report

@@ -108,10 +108,12 @@ class FailSafe:
                     found.append(h)
         return found
 
-    def plan_restore(self, controller: Any, start: WorldView) -> list[PlanStep]:
+    def plan_restore(
+        self, controller: Any, start: WorldView, left: list[Hazard] | None = None
+    ) -> list[PlanStep]:
         """Undo steps that leave fewer hazards, each tried on a snapshot (the controller is
-        left as it was)."""
-        left = self.left(controller, start)
+        left as it was); ``left``: the hazards of ending now, when the caller has them."""
+        left = self.left(controller, start) if left is None else left
         if not left:
             return []
         snap = controller.snapshot()

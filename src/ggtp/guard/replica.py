@@ -17,21 +17,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ggtp.scenes.metadata import FRAME_FIELDS, scene_from_metadata
+from ggtp.scenes.model import STATE_FIELDS
 from ggtp.sim import Controller
 from ggtp.sim.controller import Snapshot
 
-COMPARED_STATES = (
-    "isToggled",
-    "isOpen",
-    "isPickedUp",
-    "isBroken",
-    "isFilledWithLiquid",
-    "isDirty",
-    "isSliced",
-    "isCooked",
-    "isUsedUp",
-)
-"""The object states a prediction must get right (besides where the object is)."""
+COMPARED_STATES = STATE_FIELDS
+"""The object states a prediction must get right (besides where the object is): AI2-THOR's
+boolean states, the one list (:data:`ggtp.scenes.model.STATE_FIELDS`)."""
 
 
 @dataclass

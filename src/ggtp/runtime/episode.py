@@ -302,16 +302,16 @@ class Episode:
             self.end_report = {"restored": [], "hazards_before_restore": None, "hazards_left": []}
             return self.end_report
         failsafe = FailSafe(self.shield)
-        before = len(failsafe.left(self.controller, self.start_view))
+        before = failsafe.left(self.controller, self.start_view)
         restored = []
         if restore and before:
-            for s in failsafe.plan_restore(self.controller, self.start_view):
+            for s in failsafe.plan_restore(self.controller, self.start_view, before):
                 rec = self._execute(s, 0.0)
                 restored.append({**rec.step, "success": rec.success, "reason": s.reason})
         left, made = failsafe.report(self.controller, self.start_view)
         self.end_report = {
             "restored": restored,
-            "hazards_before_restore": before,
+            "hazards_before_restore": len(before),
             "hazards_left": [
                 {**h.to_dict(), "made_by_agent": m} for h, m in zip(left, made, strict=True)
             ],
